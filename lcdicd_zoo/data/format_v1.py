@@ -1,0 +1,410 @@
+"""Benchmark format v1: a folder with ``annotations.json`` (COCO detection plus a few keys) and images.
+
+See DESIGN.md §4 and the README section "Benchmark format v1". Readers validate everything and raise
+:class:`FormatError` naming the file, the record and the field; nothing is skipped silently.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from lcdicd_zoo.errors import UserError
+
+FORMAT_VERSION = "1"
+ANNOTATIONS_FILE = "annotations.json"
+ROLES = ("train", "map", "query")
+CHANGE_KINDS = ("appeared", "disappeared", "replaced")
+# A box may stick out of its image by up to this many pixels (rounding of warped corners); readers clip it.
+CLIP_TOLERANCE_PX = 1.0
+
+
+class FormatError(UserError, ValueError):
+    """A benchmark folder or record that does not follow format v1."""
+
+
+@dataclass(frozen=True)
+class ImageRecord:
+    """One image of a benchmark. ``place`` is the viewpoint id (None where unknown)."""
+
+    id: int
+    file_name: str
+    width: int
+    height: int
+    session: str
+    place: int | None
+    role: str
+
+
+@dataclass(frozen=True)
+class Category:
+    id: int
+    name: str
+
+
+@dataclass(frozen=True)
+class Annotation:
+    """A changed object in a query image. ``bbox`` is COCO ``[x, y, w, h]`` in query pixels, clipped."""
+
+    id: int
+    image_id: int
+    category_id: int
+    bbox: tuple[float, float, float, float]
+    area: float
+    change: str
+    iscrowd: int = 0
+
+    @property
+    def xyxy(self) -> tuple[float, float, float, float]:
+        x, y, w, h = self.bbox
+        return (x, y, x + w, y + h)
+
+
+@dataclass(frozen=True)
+class Pair:
+    """The GT reference (closest viewpoint, a ``map`` image) of a ``query`` image."""
+
+    query_id: int
+    reference_id: int
+
+
+@dataclass(eq=False)
+class Benchmark:
+    """A loaded, validated benchmark. Equality compares content (info and records), not ``root``."""
+
+    root: Path
+    info: dict[str, Any]
+    images: list[ImageRecord]
+    categories: list[Category]
+    annotations: list[Annotation]
+    pairs: list[Pair]
+    _by_id: dict[int, ImageRecord] = field(init=False, repr=False)
+    _ann_by_image: dict[int, list[Annotation]] = field(init=False, repr=False)
+    _ref_of: dict[int, int] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.root = Path(self.root)
+        self._by_id = {im.id: im for im in self.images}
+        self._ann_by_image = {}
+        for ann in self.annotations:
+            self._ann_by_image.setdefault(ann.image_id, []).append(ann)
+        self._ref_of = {p.query_id: p.reference_id for p in self.pairs}
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Benchmark):
+            return NotImplemented
+        return (
+            self.info == other.info
+            and self.images == other.images
+            and self.categories == other.categories
+            and self.annotations == other.annotations
+            and self.pairs == other.pairs
+        )
+
+    def image(self, image_id: int) -> ImageRecord:
+        return self._by_id[image_id]
+
+    def by_role(self, role: str) -> list[ImageRecord]:
+        if role not in ROLES:
+            raise ValueError(f"unknown role {role!r}; expected one of {ROLES}")
+        return [im for im in self.images if im.role == role]
+
+    def annotations_of(self, image_id: int) -> list[Annotation]:
+        return list(self._ann_by_image.get(image_id, []))
+
+    def reference_of(self, query_id: int) -> int:
+        return self._ref_of[query_id]
+
+    def category_name(self, category_id: int) -> str:
+        for c in self.categories:
+            if c.id == category_id:
+                return c.name
+        raise KeyError(category_id)
+
+    def path_of(self, image: ImageRecord | int) -> Path:
+        rec = self.image(image) if isinstance(image, int) else image
+        return self.root / rec.file_name
+
+    def load_image(self, image: ImageRecord | int) -> np.ndarray:
+        """The image as an RGB ``uint8`` array of shape (H, W, 3)."""
+        rec = self.image(image) if isinstance(image, int) else image
+        return read_rgb(self.path_of(rec), context=f"image id={rec.id}")
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "info": dict(self.info),
+            "images": [
+                {
+                    "id": im.id,
+                    "file_name": im.file_name,
+                    "width": im.width,
+                    "height": im.height,
+                    "session": im.session,
+                    "place": im.place,
+                    "role": im.role,
+                }
+                for im in self.images
+            ],
+            "categories": [{"id": c.id, "name": c.name} for c in self.categories],
+            "annotations": [
+                {
+                    "id": a.id,
+                    "image_id": a.image_id,
+                    "category_id": a.category_id,
+                    "bbox": [float(v) for v in a.bbox],
+                    "area": float(a.area),
+                    "iscrowd": a.iscrowd,
+                    "change": a.change,
+                }
+                for a in self.annotations
+            ],
+            "pairs": [{"query_id": p.query_id, "reference_id": p.reference_id} for p in self.pairs],
+        }
+
+
+def read_rgb(path: Path, context: str = "") -> np.ndarray:
+    """Decode an image file to RGB uint8, or raise FormatError naming the file."""
+    where = f" ({context})" if context else ""
+    if not path.is_file():
+        raise FormatError(f"{path}: image file missing{where}")
+    data = np.fromfile(str(path), dtype=np.uint8)
+    img = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
+    if img is None:
+        raise FormatError(f"{path}: image file cannot be decoded{where}")
+    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+
+# --------------------------------------------------------------------------------------------- reading
+
+
+class _Checker:
+    """Field access on one JSON record with errors that name file, record and field."""
+
+    def __init__(self, path: Path, section: str, index: int, record: Any) -> None:
+        self.path, self.section, self.index, self.record = path, section, index, record
+        rid = record.get("id") if isinstance(record, dict) else None
+        self.where = f"{path}: {section}[{index}]" + (f" (id={rid})" if rid is not None else "")
+        if not isinstance(record, dict):
+            raise FormatError(f"{self.where}: record must be an object, got {type(record).__name__}")
+
+    def fail(self, field_name: str, msg: str) -> FormatError:
+        return FormatError(f"{self.where}, field '{field_name}': {msg}")
+
+    def get(self, key: str, types: type | tuple[type, ...], *, nullable: bool = False) -> Any:
+        if key not in self.record:
+            raise self.fail(key, "missing key")
+        value = self.record[key]
+        if value is None and nullable:
+            return None
+        # bool is an int subclass in Python; a JSON true is never a valid id or size.
+        if isinstance(value, bool) or not isinstance(value, types):
+            names = types.__name__ if isinstance(types, type) else " or ".join(t.__name__ for t in types)
+            raise self.fail(key, f"expected {names}{' or null' if nullable else ''}, got {value!r}")
+        return value
+
+
+def _section(path: Path, data: dict, key: str) -> list:
+    if key not in data:
+        raise FormatError(f"{path}: missing top-level key '{key}'")
+    if not isinstance(data[key], list):
+        raise FormatError(f"{path}: top-level key '{key}' must be a list")
+    return data[key]
+
+
+def load_benchmark(root: str | Path, *, check_images: bool = True) -> Benchmark:
+    """Read and validate a format-v1 folder.
+
+    With ``check_images`` every image file is decoded once to check it exists, decodes and has the
+    declared size (the cost of one full read; pass False only where the files were just written).
+    """
+    root = Path(root)
+    path = root / ANNOTATIONS_FILE
+    if not path.is_file():
+        raise FormatError(f"{path}: no {ANNOTATIONS_FILE} in benchmark folder {root}")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise FormatError(f"{path}: invalid JSON: {exc}") from exc
+    if not isinstance(data, dict):
+        raise FormatError(f"{path}: top level must be a JSON object")
+    bench = parse_benchmark(data, root, path)
+    if check_images:
+        for im in bench.images:
+            img = read_rgb(root / im.file_name, context=f"{path.name}: images id={im.id}, field 'file_name'")
+            h, w = img.shape[:2]
+            if (w, h) != (im.width, im.height):
+                raise FormatError(
+                    f"{path}: images id={im.id} ('{im.file_name}'), fields 'width'/'height': "
+                    f"declared {im.width}x{im.height}, file is {w}x{h}"
+                )
+    return bench
+
+
+def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
+    """Validate the JSON content of ``annotations.json`` (``path`` is only used in messages)."""
+    info = data.get("info")
+    if not isinstance(info, dict):
+        raise FormatError(f"{path}: top-level key 'info' missing or not an object")
+    version = str(info.get("version", ""))
+    if version != FORMAT_VERSION:
+        raise FormatError(f"{path}: info.version is {info.get('version')!r}, this reader reads version '1'")
+
+    images: list[ImageRecord] = []
+    seen: dict[int, int] = {}
+    for i, rec in enumerate(_section(path, data, "images")):
+        c = _Checker(path, "images", i, rec)
+        iid = c.get("id", int)
+        if iid in seen:
+            raise c.fail("id", f"duplicate image id {iid} (also images[{seen[iid]}])")
+        seen[iid] = i
+        file_name = c.get("file_name", str)
+        if not file_name or Path(file_name).is_absolute() or ".." in Path(file_name).parts:
+            raise c.fail("file_name", f"must be a relative path inside the folder, got {file_name!r}")
+        width, height = c.get("width", int), c.get("height", int)
+        if width <= 0 or height <= 0:
+            raise c.fail("width" if width <= 0 else "height", "must be positive")
+        session = c.get("session", str)
+        place = c.get("place", int, nullable=True)
+        role = c.get("role", str)
+        if role not in ROLES:
+            raise c.fail("role", f"unknown role {role!r}; expected one of {list(ROLES)}")
+        images.append(ImageRecord(iid, file_name, width, height, session, place, role))
+    by_id = {im.id: im for im in images}
+
+    categories: list[Category] = []
+    cat_seen: set[int] = set()
+    for i, rec in enumerate(_section(path, data, "categories")):
+        c = _Checker(path, "categories", i, rec)
+        cid = c.get("id", int)
+        if cid in cat_seen:
+            raise c.fail("id", f"duplicate category id {cid}")
+        cat_seen.add(cid)
+        categories.append(Category(cid, c.get("name", str)))
+
+    annotations: list[Annotation] = []
+    ann_seen: set[int] = set()
+    for i, rec in enumerate(_section(path, data, "annotations")):
+        c = _Checker(path, "annotations", i, rec)
+        aid = c.get("id", int)
+        if aid in ann_seen:
+            raise c.fail("id", f"duplicate annotation id {aid}")
+        ann_seen.add(aid)
+        image_id = c.get("image_id", int)
+        if image_id not in by_id:
+            raise c.fail("image_id", f"no image with id {image_id}")
+        im = by_id[image_id]
+        if im.role != "query":
+            raise c.fail("image_id", f"image {image_id} has role '{im.role}'; changes annotate query images")
+        category_id = c.get("category_id", int)
+        if category_id not in cat_seen:
+            raise c.fail("category_id", f"no category with id {category_id}")
+        bbox = c.get("bbox", list)
+        if len(bbox) != 4 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in bbox):
+            raise c.fail("bbox", f"expected [x, y, w, h] of 4 numbers, got {bbox!r}")
+        x, y, w, h = (float(v) for v in bbox)
+        if not all(np.isfinite([x, y, w, h])):
+            raise c.fail("bbox", f"non-finite value in {bbox!r}")
+        if w <= 0 or h <= 0:
+            raise c.fail("bbox", f"box size must be positive, got w={w}, h={h}")
+        tol = CLIP_TOLERANCE_PX
+        if x < -tol or y < -tol or x + w > im.width + tol or y + h > im.height + tol:
+            raise c.fail(
+                "bbox", f"box {bbox!r} lies outside image {image_id} ({im.width}x{im.height}) beyond clipping"
+            )
+        x0, y0 = max(x, 0.0), max(y, 0.0)
+        x1, y1 = min(x + w, float(im.width)), min(y + h, float(im.height))
+        if x1 - x0 <= 0 or y1 - y0 <= 0:
+            raise c.fail("bbox", f"box {bbox!r} is empty after clipping to the image")
+        area = c.get("area", (int, float))
+        iscrowd = c.get("iscrowd", int) if "iscrowd" in rec else 0
+        change = c.get("change", str)
+        if change not in CHANGE_KINDS:
+            raise c.fail("change", f"unknown change kind {change!r}; expected one of {list(CHANGE_KINDS)}")
+        annotations.append(
+            Annotation(aid, image_id, category_id, (x0, y0, x1 - x0, y1 - y0), float(area), change, iscrowd)
+        )
+
+    pairs: list[Pair] = []
+    paired: dict[int, int] = {}
+    for i, rec in enumerate(_section(path, data, "pairs")):
+        c = _Checker(path, "pairs", i, rec)
+        qid, rid = c.get("query_id", int), c.get("reference_id", int)
+        if qid not in by_id:
+            raise c.fail("query_id", f"no image with id {qid}")
+        if by_id[qid].role != "query":
+            raise c.fail("query_id", f"image {qid} has role '{by_id[qid].role}', expected 'query'")
+        if qid in paired:
+            raise c.fail(
+                "query_id", f"query {qid} already has a pair (pairs[{paired[qid]}]); exactly one allowed"
+            )
+        if rid not in by_id:
+            raise c.fail("reference_id", f"no image with id {rid}")
+        if by_id[rid].role != "map":
+            raise c.fail("reference_id", f"image {rid} has role '{by_id[rid].role}', expected 'map'")
+        paired[qid] = i
+        pairs.append(Pair(qid, rid))
+    for im in images:
+        if im.role == "query" and im.id not in paired:
+            raise FormatError(
+                f"{path}: images id={im.id}: query image has no entry in 'pairs' (exactly one needed)"
+            )
+
+    return Benchmark(root, info, images, categories, annotations, pairs)
+
+
+# --------------------------------------------------------------------------------------------- writing
+
+
+def write_annotations(bench: Benchmark, root: str | Path) -> Path:
+    """Write ``annotations.json`` of ``bench`` into ``root`` (validated first); return its path."""
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    data = bench.to_json()
+    parse_benchmark(data, root, root / ANNOTATIONS_FILE)  # refuse to write what cannot be read back
+    path = root / ANNOTATIONS_FILE
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=False) + "\n", encoding="utf-8")
+    tmp.replace(path)
+    return path
+
+
+def write_benchmark(bench: Benchmark, root: str | Path) -> Benchmark:
+    """Export ``bench`` as a format-v1 folder at ``root`` (images copied) and return it read back."""
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    same = root.resolve() == bench.root.resolve()
+    if not same:
+        for file_name in sorted({im.file_name for im in bench.images}):
+            dst = root / file_name
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(bench.root / file_name, dst)
+    write_annotations(bench, root)
+    return load_benchmark(root)
+
+
+def write_image(path: Path, rgb: np.ndarray) -> None:
+    """Write an RGB uint8 image (PNG by extension), creating folders."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ok = cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    if not ok:
+        raise OSError(f"{path}: could not write image")
+
+
+def make_benchmark(
+    root: str | Path,
+    info: Mapping[str, Any],
+    images: Iterable[ImageRecord],
+    categories: Iterable[Category],
+    annotations: Iterable[Annotation],
+    pairs: Iterable[Pair],
+) -> Benchmark:
+    """Build a Benchmark from records (for generators and adapters); ``info.version`` is set to '1'."""
+    info = {**dict(info), "version": FORMAT_VERSION}
+    return Benchmark(Path(root), info, list(images), list(categories), list(annotations), list(pairs))

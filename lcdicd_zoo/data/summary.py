@@ -1,0 +1,157 @@
+"""Summary statistics of a benchmark: what ``python -m lcdicd_zoo benchmark`` prints and saves."""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from lcdicd_zoo.data.format_v1 import CHANGE_KINDS, ROLES, Benchmark
+
+BOX_QUANTILES = (0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0)
+
+
+@dataclass
+class Table:
+    """A small table: a title, column names, and rows of cells (first cell is the row label)."""
+
+    title: str
+    columns: list[str]
+    rows: list[list[Any]] = field(default_factory=list)
+
+    def to_markdown(self) -> str:
+        def fmt(v: Any) -> str:
+            return f"{v:.2f}" if isinstance(v, float) else str(v)
+
+        cells = [self.columns, *[[fmt(v) for v in r] for r in self.rows]]
+        widths = [max(len(str(r[i])) for r in cells) for i in range(len(self.columns))]
+
+        def line(row: list) -> str:
+            # first column (labels) left-aligned, numbers right-aligned
+            padded = (
+                str(v).rjust(w) if j else str(v).ljust(w)
+                for j, (v, w) in enumerate(zip(row, widths, strict=True))
+            )
+            return "| " + " | ".join(padded) + " |"
+
+        out = [f"**{self.title}**", "", line(cells[0]), "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
+        out += [line(r) for r in cells[1:]]
+        return "\n".join(out)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"title": self.title, "columns": self.columns, "rows": self.rows}
+
+
+def _sessions(bench: Benchmark) -> list[str]:
+    # Seasons in their natural order first, then any other session names sorted.
+    order = ["WI", "SP", "SU", "AU"]
+    names = {im.session for im in bench.images}
+    return [s for s in order if s in names] + sorted(names - set(order))
+
+
+def images_table(bench: Benchmark) -> Table:
+    sessions = _sessions(bench)
+    counts = Counter((im.role, im.session) for im in bench.images)
+    places = {r: {im.place for im in bench.images if im.role == r and im.place is not None} for r in ROLES}
+    t = Table("Images per role and session", ["role", *sessions, "total", "places"])
+    for role in ROLES:
+        row = [counts[(role, s)] for s in sessions]
+        t.rows.append([role, *row, sum(row), len(places[role])])
+    total = [sum(counts[(r, s)] for r in ROLES) for s in sessions]
+    t.rows.append(["all", *total, sum(total), len(set().union(*places.values()))])
+    return t
+
+
+def pairings_table(bench: Benchmark) -> Table:
+    """Pairs per (query session, reference session), with the number of annotated objects."""
+    sessions = _sessions(bench)
+    n_pairs: Counter = Counter()
+    n_obj: Counter = Counter()
+    for p in bench.pairs:
+        key = (bench.image(p.query_id).session, bench.image(p.reference_id).session)
+        n_pairs[key] += 1
+        n_obj[key] += len(bench.annotations_of(p.query_id))
+    t = Table(
+        "Pairs per season pairing (query -> reference): pairs / changed objects", ["query \\ ref", *sessions]
+    )
+    for q in sessions:
+        t.rows.append(
+            [
+                q,
+                *[
+                    f"{n_pairs[(q, r)]} / {n_obj[(q, r)]}" if q != r or n_pairs[(q, r)] else "-"
+                    for r in sessions
+                ],
+            ]
+        )
+    return t
+
+
+def objects_table(bench: Benchmark) -> Table:
+    counts = Counter((a.category_id, a.change) for a in bench.annotations)
+    t = Table("Changed objects per category and change kind", ["category", *CHANGE_KINDS, "total"])
+    for c in bench.categories:
+        row = [counts[(c.id, k)] for k in CHANGE_KINDS]
+        t.rows.append([c.name, *row, sum(row)])
+    totals = [sum(counts[(c.id, k)] for c in bench.categories) for k in CHANGE_KINDS]
+    t.rows.append(["all", *totals, sum(totals)])
+    return t
+
+
+def box_fractions(bench: Benchmark) -> np.ndarray:
+    """Each annotated box's area as % of its image's area."""
+    return np.array(
+        [
+            100.0 * a.bbox[2] * a.bbox[3] / (bench.image(a.image_id).width * bench.image(a.image_id).height)
+            for a in bench.annotations
+        ],
+        dtype=np.float64,
+    )
+
+
+def changed_area_fractions(bench: Benchmark) -> np.ndarray:
+    """Per query: % of pixels inside at least one annotated box (pixel centres, as the protocol counts)."""
+    out = []
+    for q in bench.by_role("query"):
+        mask = np.zeros((q.height, q.width), dtype=bool)
+        for a in bench.annotations_of(q.id):
+            x0, y0, x1, y1 = a.xyxy
+            # pixel (u, v) is inside when its centre (u + 0.5, v + 0.5) lies in [x0, x1) x [y0, y1)
+            u0, u1 = int(np.ceil(x0 - 0.5)), int(np.ceil(x1 - 0.5))
+            v0, v1 = int(np.ceil(y0 - 0.5)), int(np.ceil(y1 - 0.5))
+            mask[max(v0, 0) : max(v1, 0), max(u0, 0) : max(u1, 0)] = True
+        out.append(100.0 * mask.mean())
+    return np.array(out, dtype=np.float64)
+
+
+def box_size_table(bench: Benchmark) -> Table:
+    t = Table(
+        "Box size and changed area, % of image area",
+        [
+            "statistic",
+            *[f"q{int(q * 100):02d}" if 0 < q < 1 else ("min" if q == 0 else "max") for q in BOX_QUANTILES],
+            "mean",
+        ],
+    )
+    for label, values in (
+        ("box area", box_fractions(bench)),
+        ("changed area per query", changed_area_fractions(bench)),
+    ):
+        if values.size:
+            t.rows.append(
+                [label, *[float(np.quantile(values, q)) for q in BOX_QUANTILES], float(values.mean())]
+            )
+        else:
+            t.rows.append([label, *["-"] * (len(BOX_QUANTILES) + 1)])
+    return t
+
+
+def summarize(bench: Benchmark) -> list[Table]:
+    return [images_table(bench), pairings_table(bench), objects_table(bench), box_size_table(bench)]
+
+
+def resolution_line(bench: Benchmark) -> str:
+    sizes = Counter((im.width, im.height) for im in bench.images)
+    return ", ".join(f"{w}x{h} ({n})" for (w, h), n in sizes.most_common())

@@ -1,0 +1,123 @@
+"""Shared fixtures: a small hand-made format-v1 folder, independent of the synthetic generator."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lcdicd_zoo.data.format_v1 import write_image
+
+
+def write_small_benchmark(root: Path, seed: int = 0) -> dict:
+    """Write a valid format-v1 folder: 1 train, 3 map, 2 query images (40x30), 3 annotations.
+
+    Returns the JSON written (tests mutate copies of it to build bad inputs).
+    """
+    rng = np.random.default_rng(seed)
+    images = [
+        {
+            "id": 1,
+            "file_name": "img/train_0.png",
+            "width": 40,
+            "height": 30,
+            "session": "WI",
+            "place": 9,
+            "role": "train",
+        },
+        {
+            "id": 10,
+            "file_name": "img/map_0.png",
+            "width": 40,
+            "height": 30,
+            "session": "SU",
+            "place": 0,
+            "role": "map",
+        },
+        {
+            "id": 11,
+            "file_name": "img/map_1.png",
+            "width": 40,
+            "height": 30,
+            "session": "AU",
+            "place": 1,
+            "role": "map",
+        },
+        {
+            "id": 12,
+            "file_name": "img/map_2.png",
+            "width": 40,
+            "height": 30,
+            "session": "SP",
+            "place": 2,
+            "role": "map",
+        },
+        {
+            "id": 20,
+            "file_name": "img/query_0.png",
+            "width": 40,
+            "height": 30,
+            "session": "WI",
+            "place": 0,
+            "role": "query",
+        },
+        {
+            "id": 21,
+            "file_name": "img/query_1.png",
+            "width": 40,
+            "height": 30,
+            "session": "SP",
+            "place": 1,
+            "role": "query",
+        },
+    ]
+    for im in images:
+        write_image(
+            root / im["file_name"], rng.integers(0, 256, (im["height"], im["width"], 3), dtype=np.uint8)
+        )
+    data = {
+        "info": {"name": "small", "version": "1"},
+        "images": images,
+        "categories": [{"id": 1, "name": "car"}, {"id": 2, "name": "poster"}],
+        "annotations": [
+            {
+                "id": 1,
+                "image_id": 20,
+                "category_id": 1,
+                "bbox": [2.0, 3.0, 10.0, 8.0],
+                "area": 80.0,
+                "iscrowd": 0,
+                "change": "appeared",
+            },
+            {
+                "id": 2,
+                "image_id": 20,
+                "category_id": 2,
+                "bbox": [20.0, 5.5, 15.5, 10.0],
+                "area": 155.0,
+                "iscrowd": 0,
+                "change": "replaced",
+            },
+            {
+                "id": 3,
+                "image_id": 21,
+                "category_id": 1,
+                "bbox": [0.0, 0.0, 40.0, 30.0],
+                "area": 1200.0,
+                "iscrowd": 0,
+                "change": "disappeared",
+            },
+        ],
+        "pairs": [{"query_id": 20, "reference_id": 10}, {"query_id": 21, "reference_id": 11}],
+    }
+    (root / "annotations.json").write_text(json.dumps(data), encoding="utf-8")
+    return data
+
+
+@pytest.fixture
+def small_benchmark(tmp_path: Path) -> Path:
+    root = tmp_path / "small"
+    write_small_benchmark(root)
+    return root
