@@ -7,7 +7,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import torch
 
+from lcdicd_zoo.data.boxes import boxes_mask
 from lcdicd_zoo.data.format_v1 import CHANGE_KINDS, ROLES, Benchmark
 
 BOX_QUANTILES = (0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0)
@@ -112,17 +114,11 @@ def box_fractions(bench: Benchmark) -> np.ndarray:
 
 
 def changed_area_fractions(bench: Benchmark) -> np.ndarray:
-    """Per query: % of pixels inside at least one annotated box (pixel centres, as the protocol counts)."""
+    """Per query: % of pixels inside at least one annotated box (the protocol's pixel rule)."""
     out = []
     for q in bench.by_role("query"):
-        mask = np.zeros((q.height, q.width), dtype=bool)
-        for a in bench.annotations_of(q.id):
-            x0, y0, x1, y1 = a.xyxy
-            # pixel (u, v) is inside when its centre (u + 0.5, v + 0.5) lies in [x0, x1) x [y0, y1)
-            u0, u1 = int(np.ceil(x0 - 0.5)), int(np.ceil(x1 - 0.5))
-            v0, v1 = int(np.ceil(y0 - 0.5)), int(np.ceil(y1 - 0.5))
-            mask[max(v0, 0) : max(v1, 0), max(u0, 0) : max(u1, 0)] = True
-        out.append(100.0 * mask.mean())
+        boxes = torch.tensor([a.xyxy for a in bench.annotations_of(q.id)]).reshape(-1, 4)
+        out.append(100.0 * float(boxes_mask(boxes, q.height, q.width).float().mean()))
     return np.array(out, dtype=np.float64)
 
 

@@ -1,0 +1,68 @@
+"""The one interface every change detector answers (DESIGN.md §2).
+
+A detector is prepared once on a benchmark's map, then asked per query for a likelihood-of-change
+(LoC) map of the query's native size (float, higher = more likely changed) and, where it retrieves,
+its ranked viewpoint hypotheses. The protocol code sees nothing else of a method.
+
+Two settings go through the same call: ``gt_viewpoint`` (the detector is handed the GT reference id
+and must use it as its single hypothesis) and ``simultaneous`` (``gt_reference_id`` is None; the
+detector finds its own hypotheses in ``database_ids``).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import torch
+
+from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord
+
+SETTINGS = ("gt_viewpoint", "simultaneous")
+
+
+@dataclass
+class PrepareContext:
+    """What ``prepare`` may use besides the benchmark: a seed, a device, a folder for artefacts."""
+
+    seed: int = 0
+    device: str = "cpu"
+    work_dir: Path | None = None
+    train_missing: bool = True  # train missing artefacts (later methods) instead of failing
+
+
+@dataclass
+class Query:
+    """One query as the protocol hands it to a detector."""
+
+    record: ImageRecord
+    image: torch.Tensor  # (3, H, W) float in [0, 1], native size
+    database_ids: torch.Tensor  # (N,) long: the map image ids this query may retrieve from
+    gt_reference_id: int | None  # set in the gt_viewpoint setting only
+
+
+@dataclass
+class Prediction:
+    """A detector's answer for one query."""
+
+    loc: torch.Tensor  # (H, W) float, the query's native size; higher = more likely changed
+    hypothesis_ids: torch.Tensor | None = None  # (Y,) long map image ids, best first (retrieving methods)
+    hypothesis_scores: torch.Tensor | None = None  # (Y,) float, the method's own score of each hypothesis
+    timings: dict[str, float] = field(default_factory=dict)  # seconds per stage for this query
+
+
+class ChangeDetector(ABC):
+    """Base class of every method in the zoo."""
+
+    #: registry name, set by ``@METHODS.register``-decorated subclasses via ``name=``
+    name: str = ""
+    #: whether ``predict`` returns viewpoint hypotheses (then LCD metrics are reported)
+    retrieves: bool = False
+
+    def prepare(self, bench: Benchmark, context: PrepareContext) -> None:  # noqa: B027 - optional hook
+        """Called once before any query (index the map, load or train artefacts)."""
+
+    @abstractmethod
+    def predict(self, query: Query) -> Prediction:
+        """The LoC map (and hypotheses) of one query."""

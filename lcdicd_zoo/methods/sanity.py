@@ -1,0 +1,45 @@
+"""Floor and ceiling of every table: ``random`` (seeded i.i.d. noise) and ``oracle`` (the GT boxes)."""
+
+from __future__ import annotations
+
+import zlib
+
+import torch
+
+from lcdicd_zoo.data.boxes import boxes_mask
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.methods.base import ChangeDetector, Prediction, PrepareContext, Query
+from lcdicd_zoo.methods.registry import METHODS
+
+
+@METHODS.register("random")
+class RandomDetector(ChangeDetector):
+    """LoC = i.i.d. uniform noise, seeded per (seed, query id) so results do not depend on query order."""
+
+    name = "random"
+
+    def __init__(self, seed: int = 0) -> None:
+        self.seed = seed
+
+    def predict(self, query: Query) -> Prediction:
+        h, w = query.image.shape[-2:]
+        gen = torch.Generator().manual_seed(zlib.crc32(f"{self.seed}:{query.record.id}".encode()))
+        return Prediction(loc=torch.rand((h, w), generator=gen))
+
+
+@METHODS.register("oracle")
+class OracleDetector(ChangeDetector):
+    """LoC = 1 inside the query's annotated changed boxes, 0 elsewhere (reads the ground truth).
+
+    Pixels inside a box follow the protocol's rule (:mod:`lcdicd_zoo.data.boxes`).
+    """
+
+    name = "oracle"
+
+    def prepare(self, bench: Benchmark, context: PrepareContext) -> None:
+        self.bench = bench
+
+    def predict(self, query: Query) -> Prediction:
+        h, w = query.image.shape[-2:]
+        boxes = torch.tensor([a.xyxy for a in self.bench.annotations_of(query.record.id)]).reshape(-1, 4)
+        return Prediction(loc=boxes_mask(boxes, h, w).float())
