@@ -37,6 +37,12 @@ COMMANDS: dict[str, Command] = {
             "benchmark",
             "generate (or reuse) and validate a benchmark; print its summary and write a preview sheet",
         ),
+        Command(
+            "eval",
+            "lcdicd_zoo.commands.eval:run",
+            "eval",
+            "run change detectors head to head (top-X,Y protocol); write tables, figures, metrics.json",
+        ),
     )
 }
 

@@ -3,47 +3,15 @@
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import torch
 
 from lcdicd_zoo.data.boxes import boxes_mask
 from lcdicd_zoo.data.format_v1 import CHANGE_KINDS, ROLES, Benchmark
+from lcdicd_zoo.tables import Table
 
 BOX_QUANTILES = (0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0)
-
-
-@dataclass
-class Table:
-    """A small table: a title, column names, and rows of cells (first cell is the row label)."""
-
-    title: str
-    columns: list[str]
-    rows: list[list[Any]] = field(default_factory=list)
-
-    def to_markdown(self) -> str:
-        def fmt(v: Any) -> str:
-            return f"{v:.2f}" if isinstance(v, float) else str(v)
-
-        cells = [self.columns, *[[fmt(v) for v in r] for r in self.rows]]
-        widths = [max(len(str(r[i])) for r in cells) for i in range(len(self.columns))]
-
-        def line(row: list) -> str:
-            # first column (labels) left-aligned, numbers right-aligned
-            padded = (
-                str(v).rjust(w) if j else str(v).ljust(w)
-                for j, (v, w) in enumerate(zip(row, widths, strict=True))
-            )
-            return "| " + " | ".join(padded) + " |"
-
-        out = [f"**{self.title}**", "", line(cells[0]), "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
-        out += [line(r) for r in cells[1:]]
-        return "\n".join(out)
-
-    def to_json(self) -> dict[str, Any]:
-        return {"title": self.title, "columns": self.columns, "rows": self.rows}
 
 
 def _sessions(bench: Benchmark) -> list[str]:

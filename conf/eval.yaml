@@ -1,0 +1,35 @@
+# Run several change detectors head to head on one benchmark under one protocol (DESIGN.md §5).
+#   python -m lcdicd_zoo eval                                        # default synthetic benchmark, methods below
+#   python -m lcdicd_zoo eval data=synthetic_tiny methods=[random,oracle]
+#   python -m lcdicd_zoo eval data=folder data.root=/path/to/benchmark eval.save_loc=true
+#   python -m lcdicd_zoo eval eval.mode=iou eval.db_size=all
+defaults:
+  - common                   # seed, output_dir, hydra run / sweep folders
+  - data: synthetic          # which benchmark (data/: synthetic, synthetic_tiny, synthetic_paper, folder)
+  - method@method.random: random   # every method that `methods` may name is configured under method.<name>
+  - method@method.oracle: oracle
+  - _self_
+
+methods: [random, oracle]    # the methods to run, in table order (names of the method.* entries above)
+
+eval:
+  setting: simultaneous      # simultaneous: methods find their own hypotheses; gt_viewpoint: given the GT reference
+  db_size: 100               # N: per-query database = GT reference + N-1 seeded map images of other places; "all" = whole map
+  n_hypotheses: 10           # Y: viewpoint hypotheses a retrieving method pools over (paper: 10)
+  cell_px: 10                # cell size in pixels; a cell's LoC is the max of its pixels (paper: 10)
+  fractions: [5, 10, 15, 20] # top-X [% of all cells of all queries] (paper: 5, 10, 15, 20)
+  thresholds: [0.5, 0.25]    # success when coverage (or IoU) >= threshold (paper: 0.5, 0.25)
+  mode: coverage             # coverage: area(B ∩ selected)/area(B) (paper); iou: IoU(B, touching selected components)
+  recall_at: [1, 5, 10]      # K of the LCD recall@K
+  max_queries: null          # evaluate a seeded subset of this many queries (null: all of them)
+  pixel_metrics: true        # also pixel AUROC / AP against box masks (beyond the paper)
+  save_loc: false            # write every query's LoC map per method as loc/<method>.npz (key: query image id)
+  n_overlays: 6              # LoC heat-map overlays written to overlays/ (evenly spread over the queries)
+  loc_memory_mb: 1024        # LoC maps kept in RAM per method before spilling to a temporary folder
+  progress: true             # progress bars
+  device: cpu                # device handed to methods that compute (cpu | cuda)
+  train_missing: true        # methods with artefacts: train what is missing (false: fail and name the train command)
+
+hydra:
+  job:
+    name: eval

@@ -1,0 +1,179 @@
+"""Runs change detectors on one benchmark under one protocol: same queries, same databases, same cut.
+
+The engine knows only the :class:`~lcdicd_zoo.methods.base.ChangeDetector` interface. For each method
+it prepares the detector once, asks it for every query's LoC map (and hypotheses), validates each
+answer, and feeds the protocol: top-X,Y accuracy (:mod:`.topx`), LCD metrics (:mod:`.lcd_metrics`)
+and pixel AUROC / AP (:mod:`.pixel_metrics`).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import zlib
+from collections import defaultdict
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from lcdicd_zoo.data.datamodule import to_tensor
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.evaluation.database import DatabaseSampler
+from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
+from lcdicd_zoo.evaluation.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
+from lcdicd_zoo.evaluation.locstore import LocStore
+from lcdicd_zoo.evaluation.pixel_metrics import PixelHistogram, PixelMetrics
+from lcdicd_zoo.evaluation.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
+from lcdicd_zoo.methods.base import SETTINGS, ChangeDetector, PrepareContext, Query
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class EvalSettings:
+    """The protocol's knobs (``eval.*`` in ``conf/eval.yaml``)."""
+
+    setting: Literal["simultaneous", "gt_viewpoint"] = "simultaneous"
+    db_size: int | Literal["all"] = 100
+    n_hypotheses: int = 10
+    cell_px: int = 10
+    fractions: Sequence[float] = FRACTIONS
+    thresholds: Sequence[float] = THRESHOLDS
+    mode: str = "coverage"
+    recall_at: Sequence[int] = RECALL_KS
+    max_queries: int | None = None
+    pixel_metrics: bool = True
+    loc_memory_mb: float = 1024.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.setting not in SETTINGS:
+            raise ProtocolInputError(f"eval.setting must be one of {SETTINGS}, got {self.setting!r}")
+        if self.max_queries is not None and self.max_queries < 1:
+            raise ProtocolInputError(f"eval.max_queries must be positive or null, got {self.max_queries}")
+
+
+@dataclass
+class MethodResult:
+    name: str
+    topx: TopXResult
+    lcd: LCDResult | None
+    pixels: PixelMetrics | None
+    timings: dict[str, float]
+    locs: LocStore
+    hypotheses: dict[int, list[int]] = field(default_factory=dict)
+
+
+def select_queries(bench: Benchmark, max_queries: int | None, seed: int) -> list[int]:
+    """All query ids (sorted), or a seeded subset of ``max_queries`` of them (sorted)."""
+    ids = sorted(im.id for im in bench.by_role("query"))
+    if not ids:
+        raise ProtocolInputError(f"{bench.root}: the benchmark has no query images to evaluate")
+    if max_queries is not None and max_queries < len(ids):
+        rng = np.random.default_rng(zlib.crc32(f"queries/{seed}".encode()))
+        ids = sorted(int(i) for i in rng.choice(ids, size=max_queries, replace=False))
+    return ids
+
+
+def sample_query_databases(
+    bench: Benchmark, queries: Sequence[int], settings: EvalSettings
+) -> dict[int, torch.Tensor]:
+    sampler = DatabaseSampler(bench, n=settings.db_size, seed=settings.seed)
+    return {q: torch.tensor(sampler(q), dtype=torch.long) for q in queries}
+
+
+def _check_hypotheses(name: str, qid: int, ids: torch.Tensor | None, database: torch.Tensor) -> list[int]:
+    if ids is None:
+        raise ProtocolInputError(f"method {name!r}, query {qid}: a retrieving method returned no hypotheses")
+    hyps = [int(i) for i in ids.reshape(-1).tolist()]
+    outside = sorted(set(hyps) - set(database.tolist()))
+    if outside:
+        raise ProtocolInputError(
+            f"method {name!r}, query {qid}: hypotheses {outside[:5]} are not in the query's database"
+        )
+    return hyps
+
+
+def evaluate_method(
+    name: str,
+    detector: ChangeDetector,
+    bench: Benchmark,
+    queries: Sequence[int],
+    databases: Mapping[int, torch.Tensor],
+    settings: EvalSettings,
+    context: PrepareContext,
+    *,
+    progress: bool = True,
+    spill_dir: Path | None = None,
+) -> MethodResult:
+    t0 = time.perf_counter()
+    detector.prepare(bench, context)
+    prepare_s = time.perf_counter() - t0
+
+    boxes = benchmark_boxes(bench, queries)
+    acc = TopXAccumulator(
+        settings.cell_px, settings.fractions, settings.thresholds, settings.mode, settings.seed
+    )
+    locs = LocStore(settings.loc_memory_mb, spill_dir)
+    hypotheses: dict[int, list[int]] = {}
+    stages: dict[str, float] = defaultdict(float)
+    predict_s = load_s = protocol_s = 0.0
+    for qid in tqdm(queries, desc=f"eval {name}", disable=not progress, leave=False):
+        rec = bench.image(qid)
+        t = time.perf_counter()
+        image = to_tensor(bench.load_image(rec))
+        load_s += time.perf_counter() - t
+        gt = bench.reference_of(qid)
+        query = Query(rec, image, databases[qid], gt if settings.setting == "gt_viewpoint" else None)
+        t = time.perf_counter()
+        pred = detector.predict(query)
+        predict_s += time.perf_counter() - t
+        t = time.perf_counter()
+        try:
+            loc = as_loc_map(qid, pred.loc.detach().cpu(), (rec.height, rec.width))
+        except ProtocolInputError as exc:
+            raise ProtocolInputError(f"method {name!r}: {exc}") from None
+        annotation_ids = [a.id for a in bench.annotations_of(qid)]
+        acc.add(qid, loc, boxes[qid], size=(rec.height, rec.width), annotation_ids=annotation_ids)
+        locs.put(qid, loc)
+        protocol_s += time.perf_counter() - t
+        if detector.retrieves:
+            hypotheses[qid] = _check_hypotheses(name, qid, pred.hypothesis_ids, databases[qid])
+        for stage, seconds in pred.timings.items():
+            stages[stage] += seconds
+
+    t = time.perf_counter()
+    topx = acc.result()
+    lcd = None
+    if detector.retrieves and settings.setting == "simultaneous":
+        lcd = lcd_metrics(hypotheses, {q: bench.reference_of(q) for q in queries}, ks=settings.recall_at)
+    pixels = None
+    if settings.pixel_metrics:
+        hist = PixelHistogram(locs.lo, locs.hi)
+        for qid, loc in locs.items():
+            hist.add(qid, loc, boxes[qid])
+        pixels = hist.result()
+    protocol_s += time.perf_counter() - t
+
+    n = len(queries)
+    timings = {
+        "prepare_s": prepare_s,
+        "image_load_s": load_s,
+        "predict_s": predict_s,
+        "predict_ms_per_query": 1000.0 * predict_s / n,
+        "protocol_s": protocol_s,
+        **{f"stage_ms_per_query/{k}": 1000.0 * v / n for k, v in sorted(stages.items())},
+    }
+    log.info(
+        "%s: prepare %.2f s, predict %.1f ms/query, protocol %.2f s",
+        name,
+        prepare_s,
+        timings["predict_ms_per_query"],
+        protocol_s,
+    )
+    return MethodResult(name, topx, lcd, pixels, timings, locs, hypotheses)

@@ -1,0 +1,152 @@
+"""Result tables (the paper's Table B layout, LCD, pixel metrics), per-object rows, run environment."""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+from collections.abc import Sequence
+from importlib import metadata
+from typing import Any
+
+import torch
+
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.evaluation.engine import MethodResult
+from lcdicd_zoo.tables import Table
+
+
+def _pct(theta: float) -> str:
+    return f"{100 * theta:g}"
+
+
+def criterion_label(mode: str, theta: float) -> str:
+    return f"{'cov' if mode == 'coverage' else 'IoU'}>={_pct(theta)}%"
+
+
+def table_b(results: Sequence[MethodResult]) -> Table:
+    """Rows top-X %; columns per threshold per method (the paper's Table B), top-X,Y accuracy in %."""
+    first = results[0].topx
+    columns = ["top-X"]
+    for theta in first.thresholds:
+        columns += [f"{r.name}, {criterion_label(first.mode, theta)}" for r in results]
+    table = Table(
+        f"Top-X,Y accuracy [%] ({first.n_objects} changed objects in {first.n_queries} queries, "
+        f"{first.mode} mode, {first.cell_px}-px cells)",
+        columns,
+        digits=1,
+    )
+    for x in first.fractions:
+        row: list[Any] = [f"{x:g}%"]
+        for theta in first.thresholds:
+            row += [float(r.topx.accuracy[x][theta]) for r in results]
+        table.rows.append(row)
+    return table
+
+
+def lcd_table(results: Sequence[MethodResult]) -> Table | None:
+    rows = [r for r in results if r.lcd is not None]
+    if not rows:
+        return None
+    ks = list(rows[0].lcd.recall_at)
+    table = Table(
+        "LCD: recall@K [%] of the GT reference, mean GT rank",
+        ["method", *[f"R@{k}" for k in ks], "mean rank", "GT not returned"],
+        digits=1,
+    )
+    for r in rows:
+        table.rows.append(
+            [
+                r.name,
+                *[float(r.lcd.recall_at[k]) for k in ks],
+                r.lcd.mean_rank if r.lcd.mean_rank is not None else "-",
+                r.lcd.n_missing,
+            ]
+        )
+    return table
+
+
+def pixel_table(results: Sequence[MethodResult]) -> Table | None:
+    rows = [r for r in results if r.pixels is not None]
+    if not rows:
+        return None
+    table = Table(
+        "Pixel AUROC / AP of the LoC against box masks",
+        ["method", "AUROC", "AP", "positive px", "negative px"],
+        digits=3,
+    )
+    for r in rows:
+        p = r.pixels
+        table.rows.append([r.name, float(p.auroc), float(p.ap), p.n_pos, p.n_neg])
+    return table
+
+
+def timing_table(results: Sequence[MethodResult]) -> Table:
+    table = Table("Time", ["method", "prepare [s]", "predict [ms/query]", "protocol [s]"], digits=2)
+    for r in results:
+        t = r.timings
+        table.rows.append([r.name, t["prepare_s"], t["predict_ms_per_query"], t["protocol_s"]])
+    return table
+
+
+def per_object_rows(bench: Benchmark, results: Sequence[MethodResult]) -> list[dict[str, Any]]:
+    """One row per annotated object per method: box, category, change kind, coverage and detection per X."""
+    rows = []
+    for r in results:
+        res = r.topx
+        anns = {a.id: a for a in bench.annotations}
+        for j in range(res.n_objects):
+            ann = anns[res.annotation_id[j]]
+            x, y, w, h = ann.bbox
+            row: dict[str, Any] = {
+                "method": r.name,
+                "query_id": int(res.query_id[j]),
+                "reference_id": bench.reference_of(int(res.query_id[j])),
+                "annotation_id": ann.id,
+                "category": bench.category_name(ann.category_id),
+                "change": ann.change,
+                "x": x,
+                "y": y,
+                "w": w,
+                "h": h,
+                "box_px": int(res.box_px[j]),
+            }
+            for a, frac in enumerate(res.fractions):
+                row[f"coverage@{frac:g}"] = round(float(res.coverage[j, a]), 6)
+                if res.iou is not None:
+                    row[f"iou@{frac:g}"] = round(float(res.iou[j, a]), 6)
+                for b, theta in enumerate(res.thresholds):
+                    row[f"detected@{frac:g}/{theta:g}"] = int(res.detected[j, a, b])
+            rows.append(row)
+    return rows
+
+
+def environment() -> dict[str, Any]:
+    """Package versions and hardware, for ``metrics.json``."""
+    versions = {}
+    for pkg in (
+        "lcdicd_zoo",
+        "torch",
+        "torchvision",
+        "lightning",
+        "hydra-core",
+        "omegaconf",
+        "numpy",
+        "opencv-python-headless",
+        "scikit-learn",
+        "matplotlib",
+    ):
+        try:
+            versions[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            versions[pkg] = None
+    return {
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "machine": platform.machine(),
+        "processor": platform.processor() or None,
+        "cpu_count": os.cpu_count(),
+        "torch_threads": torch.get_num_threads(),
+        "cuda": torch.cuda.get_device_name(0) if torch.cuda.is_available() else None,
+        "packages": versions,
+    }

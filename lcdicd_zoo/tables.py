@@ -1,0 +1,47 @@
+"""A small table type written as Markdown, CSV and JSON (summaries, Table A / Table B)."""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class Table:
+    """A small table: a title, column names, and rows of cells (first cell is the row label)."""
+
+    title: str
+    columns: list[str]
+    rows: list[list[Any]] = field(default_factory=list)
+    digits: int = 2  # decimals of floats in Markdown (CSV and JSON keep full precision)
+
+    def to_markdown(self) -> str:
+        def fmt(v: Any) -> str:
+            return f"{v:.{self.digits}f}" if isinstance(v, float) else str(v)
+
+        cells = [self.columns, *[[fmt(v) for v in r] for r in self.rows]]
+        widths = [max(len(str(r[i])) for r in cells) for i in range(len(self.columns))]
+
+        def line(row: list) -> str:
+            # first column (labels) left-aligned, numbers right-aligned
+            padded = (
+                str(v).rjust(w) if j else str(v).ljust(w)
+                for j, (v, w) in enumerate(zip(row, widths, strict=True))
+            )
+            return "| " + " | ".join(padded) + " |"
+
+        out = [f"**{self.title}**", "", line(cells[0]), "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
+        out += [line(r) for r in cells[1:]]
+        return "\n".join(out)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"title": self.title, "columns": self.columns, "rows": self.rows}
+
+    def to_csv(self) -> str:
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(self.columns)
+        writer.writerows(self.rows)
+        return buf.getvalue()
