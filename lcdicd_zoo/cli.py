@@ -43,6 +43,12 @@ COMMANDS: dict[str, Command] = {
             "eval",
             "run change detectors head to head (top-X,Y protocol); write tables, figures, metrics.json",
         ),
+        Command(
+            "zoo",
+            "lcdicd_zoo.commands.zoo:run",
+            "zoo",
+            "rerun the baselines/ cards' configs; rewrite their metafiles, results and the index",
+        ),
     )
 }
 

@@ -1,0 +1,24 @@
+"""``python -m lcdicd_zoo zoo``: rerun the zoo cards and regenerate their numbers and the index."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+from lcdicd_zoo.zoo import load_cards, run_card, update_card, write_index
+
+
+def run(cfg: DictConfig) -> list[str]:
+    root = Path(cfg.zoo.root).expanduser()
+    names = list(cfg.zoo.cards) if cfg.zoo.cards is not None else None
+    overrides = [str(o) for o in cfg.zoo.overrides]
+    cards = load_cards(root, names)
+    if not cfg.zoo.index_only:
+        for card in cards:
+            metrics = run_card(card, overrides, Path(cfg.output_dir) / card.name)
+            update_card(card, metrics, overrides)
+            print(f"{card.name}: {card.folder / 'metafile.yml'} updated")
+    index = write_index(root, load_cards(root))
+    print(f"index: {index}")
+    return [c.name for c in cards]

@@ -1,0 +1,192 @@
+"""The eval command and engine: outputs, head-to-head fairness, and refusal of bad detector output."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+
+from lcdicd_zoo.cli import config_dir
+from lcdicd_zoo.commands.eval import run as run_eval
+from lcdicd_zoo.data.format_v1 import load_benchmark
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.evaluation.engine import EvalSettings, evaluate_method, sample_query_databases, select_queries
+from lcdicd_zoo.evaluation.inputs import ProtocolInputError
+from lcdicd_zoo.methods import (
+    ChangeDetector,
+    OracleDetector,
+    Prediction,
+    PrepareContext,
+    Query,
+    RandomDetector,
+)
+
+
+def compose_eval(overrides: list[str]):
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+        return compose("eval", overrides=overrides)
+
+
+def test_eval_on_folder_writes_every_report(small_benchmark: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    cfg = compose_eval(
+        [
+            "data=folder",
+            f"data.root={small_benchmark}",
+            "eval.db_size=all",
+            f"output_dir={out}",
+            "eval.save_loc=true",
+            "eval.n_overlays=2",
+            "eval.progress=false",
+        ]
+    )
+    metrics = run_eval(cfg)
+    assert set(metrics["methods"]) == {"random", "oracle"}
+    with (out / "table_b.csv").open() as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == [
+        "top-X",
+        "random, cov>=50%",
+        "oracle, cov>=50%",
+        "random, cov>=25%",
+        "oracle, cov>=25%",
+    ]
+    assert [r[0] for r in rows[1:]] == ["5%", "10%", "15%", "20%"]
+    with (out / "per_object.csv").open() as f:
+        objects = list(csv.DictReader(f))
+    assert len(objects) == 2 * 3  # one row per annotated object per method
+    assert {o["category"] for o in objects} == {"car", "poster"} and "detected@20/0.5" in objects[0]
+    saved = json.loads((out / "metrics.json").read_text())
+    assert saved["seed"] == 0 and saved["environment"]["packages"]["torch"]
+    assert saved["methods"]["oracle"]["timings"]["predict_ms_per_query"] >= 0
+    assert saved["config"]["eval"]["db_size"] == "all"
+    loc = np.load(out / "loc" / "oracle.npz")
+    assert sorted(loc.files) == ["20", "21"] and loc["20"].shape == (30, 40) and loc["20"].dtype == np.float32
+    assert int(loc["20"].sum()) == 230  # the oracle's two boxes (see test_methods_sanity)
+    assert (out / "figures" / "accuracy_vs_x.png").is_file()
+    assert len(list((out / "overlays").glob("query_*.png"))) == 2
+
+
+def test_unknown_method_names_the_configured_ones(small_benchmark: Path, tmp_path: Path) -> None:
+    cfg = compose_eval(
+        ["data=folder", f"data.root={small_benchmark}", "methods=[random,lcdicd]", f"output_dir={tmp_path}"]
+    )
+    with pytest.raises(ConfigError, match=r"unknown method 'lcdicd'.*\['oracle', 'random'\]"):
+        run_eval(cfg)
+
+
+class ConstantDetector(ChangeDetector):
+    name = "constant"
+
+    def predict(self, query: Query) -> Prediction:
+        return Prediction(loc=torch.full(query.image.shape[-2:], 0.5))
+
+
+class BadDetector(ChangeDetector):
+    """Answers ``value`` maps: NaN, inf, or a wrong shape (``shape``)."""
+
+    def __init__(self, value: float = 0.0, shape: tuple[int, int] | None = None, retrieves: bool = False):
+        self.value, self.shape, self.retrieves = value, shape, retrieves
+
+    def predict(self, query: Query) -> Prediction:
+        shape = self.shape or tuple(query.image.shape[-2:])
+        hyps = torch.tensor([999_999]) if self.retrieves else None
+        return Prediction(loc=torch.full(shape, self.value), hypothesis_ids=hyps)
+
+
+def _run(det: ChangeDetector, bench, settings: EvalSettings, name: str = "m"):
+    queries = select_queries(bench, settings.max_queries, settings.seed)
+    dbs = sample_query_databases(bench, queries, settings)
+    return evaluate_method(name, det, bench, queries, dbs, settings, PrepareContext(), progress=False)
+
+
+@pytest.mark.parametrize(
+    ("det", "match"),
+    [
+        (BadDetector(float("nan")), r"method 'm': query 20: LoC map has non-finite values \(1200 NaN"),
+        (BadDetector(float("inf")), r"query 20: LoC map has non-finite values \(0 NaN, 1200 inf"),
+        (BadDetector(shape=(15, 20)), r"query 20: LoC map has shape \(15, 20\).*30x40"),
+        (BadDetector(retrieves=True), r"query 20: hypotheses \[999999\] are not in the query's database"),
+    ],
+)
+def test_bad_detector_output_is_refused(small_benchmark: Path, det: ChangeDetector, match: str) -> None:
+    with pytest.raises(ProtocolInputError, match=match):
+        _run(det, load_benchmark(small_benchmark), EvalSettings(db_size="all"))
+
+
+def test_empty_query_set_is_refused(small_benchmark: Path) -> None:
+    bench = load_benchmark(small_benchmark)
+    bench.images = [im for im in bench.images if im.role != "query"]
+    with pytest.raises(ProtocolInputError, match="no query images to evaluate"):
+        select_queries(bench, None, 0)
+
+
+def test_max_queries_is_a_seeded_subset(small_benchmark: Path) -> None:
+    bench = load_benchmark(small_benchmark)
+    assert select_queries(bench, None, 0) == [20, 21]
+    picks = {tuple(select_queries(bench, 1, s)) for s in range(20)}
+    assert picks == {(20,), (21,)}  # both possible, each a single sorted id
+
+
+@pytest.fixture(scope="module")
+def tiny_bench(tmp_path_factory: pytest.TempPathFactory):
+    from lcdicd_zoo.data.synthetic import SyntheticConfig, generate_benchmark
+
+    cfg = SyntheticConfig.from_dict(_tiny_generator())
+    return generate_benchmark(cfg, tmp_path_factory.mktemp("tiny"))
+
+
+def _tiny_generator() -> dict:
+    from omegaconf import OmegaConf
+
+    tiny = compose_eval(["data=synthetic_tiny"]).data.generator
+    return OmegaConf.to_container(tiny, resolve=True)
+
+
+def test_constant_scores_like_random_not_like_oracle(tiny_bench) -> None:
+    """Ties at the cut are broken by a seeded random order: a constant map selects a random set of
+    cells, so its accuracy is random's in expectation and far below the oracle's."""
+    settings = EvalSettings(db_size="all", pixel_metrics=False)
+    acc = {
+        name: _run(det, tiny_bench, settings, name).topx.accuracy
+        for name, det in [
+            ("constant", ConstantDetector()),
+            ("random", RandomDetector(0)),
+            ("oracle", OracleDetector()),
+        ]
+    }
+    n = _run(ConstantDetector(), tiny_bench, settings).topx.n_objects
+    for x in (10.0, 20.0):
+        theta = 0.25
+        # binomial spread of a detection rate over n objects, generously 4 sigma of p = 0.5
+        assert abs(acc["constant"][x][theta] - acc["random"][x][theta]) <= 100 * 4 * (0.25 / n) ** 0.5
+        assert acc["oracle"][x][theta] - acc["constant"][x][theta] >= 40
+
+
+def test_oracle_is_perfect_once_the_cut_holds_every_box(tiny_bench) -> None:
+    settings = EvalSettings(db_size="all", fractions=(5, 10, 15, 20, 30), pixel_metrics=False)
+    res = _run(OracleDetector(), tiny_bench, settings).topx
+    # cells touching a box, over all cells: once X exceeds this, every box cell is selected
+    from lcdicd_zoo.data.boxes import boxes_mask
+    from lcdicd_zoo.evaluation.cells import cell_scores
+
+    box_cells = total = 0
+    for q in tiny_bench.by_role("query"):
+        m = boxes_mask(
+            torch.tensor([a.xyxy for a in tiny_bench.annotations_of(q.id)]).reshape(-1, 4), q.height, q.width
+        )
+        cells = cell_scores(m.float(), 10)
+        box_cells += int((cells > 0).sum())
+        total += cells.numel()
+    need = 100.0 * box_cells / total
+    for x in settings.fractions:
+        if x >= need + 1:
+            assert res.accuracy[x][0.5] == 100.0 and res.accuracy[x][0.25] == 100.0
+    assert any(x >= need + 1 for x in settings.fractions), f"tiny boxes cover {need:.1f}% of cells"

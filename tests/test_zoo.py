@@ -1,0 +1,67 @@
+"""Zoo cards: every metafile's Config composes, and ``zoo`` rewrites cards and index from real runs."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+
+from lcdicd_zoo.cli import config_dir
+from lcdicd_zoo.zoo import RESULTS_START, load_cards
+
+ROOT = Path(__file__).resolve().parents[1]
+CARDS = load_cards(ROOT / "baselines")
+
+
+def test_every_card_is_listed() -> None:
+    assert {c.name for c in CARDS} >= {"random", "oracle"}
+
+
+@pytest.mark.parametrize("card", CARDS, ids=lambda c: c.name)
+def test_card_config_composes_and_runs_its_method(card) -> None:
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+        cfg = compose("eval", overrides=[f"+experiment={card.experiment}"])
+    assert card.model["Name"] in cfg.methods and card.model["Name"] in cfg.method
+    assert (ROOT / card.model["Config"]).is_file()
+    assert RESULTS_START in (card.folder / "README.md").read_text()
+
+
+def test_zoo_command_rewrites_cards_from_runs(tmp_path: Path) -> None:
+    root = tmp_path / "baselines"
+    shutil.copytree(ROOT / "baselines", root)
+    env = {**os.environ, "LCDICD_ZOO_CACHE": str(tmp_path / "cache")}
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "lcdicd_zoo",
+            "zoo",
+            f"zoo.root={root}",
+            "zoo.cards=[random,oracle]",
+            "zoo.overrides=['data=synthetic_tiny','eval.db_size=all']",
+            f"hydra.run.dir={tmp_path / 'out'}",
+        ],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert r.returncode == 0, r.stderr
+    oracle = yaml.safe_load((root / "oracle" / "metafile.yml").read_text())["Models"][0]
+    metrics = oracle["Results"][0]["Metrics"]
+    assert metrics["top-20% cov>=25%"] == 100.0 and metrics["pixel AUROC"] == 1.0
+    assert "data=synthetic_tiny" in oracle["Metadata"]["Command"]
+    random = yaml.safe_load((root / "random" / "metafile.yml").read_text())["Models"][0]
+    assert random["Results"][0]["Metrics"]["top-20% cov>=25%"] < 60
+    index = (root / "README.md").read_text()
+    assert "[oracle](oracle/README.md)" in index and "[random](random/README.md)" in index
+    assert "| top-20% cov>=25%" not in (root / "random" / "README.md").read_text().split(RESULTS_START)[0]
