@@ -174,13 +174,13 @@ def test_oracle_is_perfect_once_the_cut_holds_every_box(tiny_bench) -> None:
     settings = EvalSettings(db_size="all", fractions=(5, 10, 15, 20, 30), pixel_metrics=False)
     res = _run(OracleDetector(), tiny_bench, settings).topx
     # cells touching a box, over all cells: once X exceeds this, every box cell is selected
-    from lcdicd_zoo.data.boxes import boxes_mask
+    from lcdicd_zoo.data.boxes import box_mask
     from lcdicd_zoo.evaluation.cells import cell_scores
 
     box_cells = total = 0
     for q in tiny_bench.by_role("query"):
-        m = boxes_mask(
-            torch.tensor([a.xyxy for a in tiny_bench.annotations_of(q.id)]).reshape(-1, 4), q.height, q.width
+        m = box_mask(
+            torch.tensor([a.bbox for a in tiny_bench.annotations_of(q.id)]).reshape(-1, 4), q.height, q.width
         )
         cells = cell_scores(m.float(), 10)
         box_cells += int((cells > 0).sum())

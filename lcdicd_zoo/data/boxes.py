@@ -1,37 +1,48 @@
-"""The pixel-membership rule for boxes, shared by the summary, the oracle and the protocol.
+"""Which pixels a box holds: the one membership rule of the protocol, the summary and the oracle.
 
-Pixel (u, v) (integer column u, row v) belongs to box [x0, x1) x [y0, y1) (float pixels) when its
-centre (u + 0.5, v + 0.5) lies inside. A box that holds no pixel centre gets the one pixel that
-contains its centre, so every annotated object counts for at least one pixel.
+Pixel membership (the one rule used everywhere in the protocol, pixel metrics included): pixel
+(u, v) -- integer column u, row v, covering [u, u+1) x [v, v+1) -- belongs to box ``[x, y, w, h]``
+iff its centre (u + 0.5, v + 0.5) lies in the half-open [x, x + w) x [y, y + h), clipped to the
+image. So a box holds the columns ``u0 = ceil(x - 0.5) <= u < u1 = ceil(x + w - 0.5)`` and rows
+likewise. On an axis where that range is empty (a box thinner than a pixel between two centres), the
+box takes the one pixel containing its centre on that axis (``floor(x + w / 2)``, clipped), so a box
+containing no pixel centre gets the single pixel containing its centre and ``area(B) >= 1`` always.
+``area(B)`` is the number of pixels of B, not ``w * h``.
 """
 
 from __future__ import annotations
 
 import torch
+from torch import Tensor
 
 
-def box_pixel_ranges(xyxy: torch.Tensor, height: int, width: int) -> torch.Tensor:
-    """(n, 4) float XYXY boxes -> (n, 4) long half-open pixel ranges ``[u0, v0, u1, v1)`` in the image."""
-    xyxy = torch.as_tensor(xyxy, dtype=torch.float64).reshape(-1, 4)
-    lo = torch.ceil(xyxy[:, :2] - 0.5)
-    hi = torch.ceil(xyxy[:, 2:] - 0.5)
-    size = torch.tensor([width, height], dtype=torch.float64)
-    lo, hi = torch.minimum(lo.clamp(min=0), size), torch.minimum(hi.clamp(min=0), size)
-    centre = torch.floor((xyxy[:, :2] + xyxy[:, 2:]) / 2).clamp(min=0)
-    centre = torch.minimum(centre, size - 1)
-    empty = hi <= lo  # per axis
-    lo = torch.where(empty, centre, lo)
-    hi = torch.where(empty, centre + 1, hi)
-    return torch.cat([lo, hi], dim=1).long()
+def box_pixel_ranges(boxes: Tensor, height: int, width: int) -> Tensor:
+    """Half-open pixel ranges ``(u0, v0, u1, v1)`` (int64, (n, 4)) of COCO boxes under the module's rule."""
+    b = boxes.to(torch.float64).reshape(-1, 4)
+    x, y, w, h = b.unbind(1)
+
+    def axis(start: Tensor, size: Tensor, length: int) -> tuple[Tensor, Tensor]:
+        lo = torch.ceil(start - 0.5).clamp(0, length)
+        hi = torch.ceil(start + size - 0.5).clamp(0, length)
+        centre = torch.floor(start + size / 2).clamp(0, length - 1)
+        empty = hi <= lo
+        return torch.where(empty, centre, lo).long(), torch.where(empty, centre + 1, hi).long()
+
+    u0, u1 = axis(x, w, width)
+    v0, v1 = axis(y, h, height)
+    return torch.stack([u0, v0, u1, v1], dim=1)
 
 
-def boxes_mask(xyxy: torch.Tensor, height: int, width: int) -> torch.Tensor:
-    """(H, W) bool: pixels inside at least one box (vectorised over boxes, no pixel loop)."""
-    r = box_pixel_ranges(xyxy, height, width)
-    if len(r) == 0:
-        return torch.zeros(height, width, dtype=torch.bool)
-    u = torch.arange(width)
-    v = torch.arange(height)
-    in_u = (u[None, :] >= r[:, 0:1]) & (u[None, :] < r[:, 2:3])  # (n, W)
-    in_v = (v[None, :] >= r[:, 1:2]) & (v[None, :] < r[:, 3:4])  # (n, H)
-    return (in_v.float().T @ in_u.float()) > 0  # (H, n) @ (n, W): any box covering the pixel
+def box_mask(boxes: Tensor, height: int, width: int) -> Tensor:
+    """Bool (H, W): pixels inside any of the (n, 4) xywh boxes.
+
+    Vectorised over boxes: the union is ``rows_in^T @ cols_in > 0`` for the (n, H) / (n, W) range
+    indicators of the boxes (a small matrix product, exact in float32 for n < 2^24).
+    """
+    ranges = box_pixel_ranges(boxes, height, width)
+    u0, v0, u1, v1 = (t[:, None] for t in ranges.unbind(1))
+    rows = torch.arange(height)[None, :]
+    cols = torch.arange(width)[None, :]
+    rows_in = ((rows >= v0) & (rows < v1)).float()
+    cols_in = ((cols >= u0) & (cols < u1)).float()
+    return (rows_in.T @ cols_in) > 0

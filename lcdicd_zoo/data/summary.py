@@ -7,7 +7,7 @@ from collections import Counter
 import numpy as np
 import torch
 
-from lcdicd_zoo.data.boxes import boxes_mask
+from lcdicd_zoo.data.boxes import box_mask
 from lcdicd_zoo.data.format_v1 import CHANGE_KINDS, ROLES, Benchmark
 from lcdicd_zoo.tables import Table
 
@@ -85,8 +85,8 @@ def changed_area_fractions(bench: Benchmark) -> np.ndarray:
     """Per query: % of pixels inside at least one annotated box (the protocol's pixel rule)."""
     out = []
     for q in bench.by_role("query"):
-        boxes = torch.tensor([a.xyxy for a in bench.annotations_of(q.id)]).reshape(-1, 4)
-        out.append(100.0 * float(boxes_mask(boxes, q.height, q.width).float().mean()))
+        boxes = torch.tensor([a.bbox for a in bench.annotations_of(q.id)]).reshape(-1, 4)
+        out.append(100.0 * float(box_mask(boxes, q.height, q.width).float().mean()))
     return np.array(out, dtype=np.float64)
 
 

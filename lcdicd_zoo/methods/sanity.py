@@ -6,7 +6,7 @@ import zlib
 
 import torch
 
-from lcdicd_zoo.data.boxes import boxes_mask
+from lcdicd_zoo.data.boxes import box_mask
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.methods.base import ChangeDetector, Prediction, PrepareContext, Query
 from lcdicd_zoo.methods.registry import METHODS
@@ -41,5 +41,5 @@ class OracleDetector(ChangeDetector):
 
     def predict(self, query: Query) -> Prediction:
         h, w = query.image.shape[-2:]
-        boxes = torch.tensor([a.xyxy for a in self.bench.annotations_of(query.record.id)]).reshape(-1, 4)
-        return Prediction(loc=boxes_mask(boxes, h, w).float())
+        boxes = torch.tensor([a.bbox for a in self.bench.annotations_of(query.record.id)]).reshape(-1, 4)
+        return Prediction(loc=box_mask(boxes, h, w).float())

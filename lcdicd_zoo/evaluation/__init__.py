@@ -1,0 +1,86 @@
+"""The evaluation protocol (DESIGN.md §5): top-X,Y accuracy, LCD metrics, pixel metrics, per-query databases.
+
+Pure functions and small dataclasses on torch tensors; they know nothing of how a method works.
+Exact definitions are in each module's docstring: :mod:`.cells` (grid), :mod:`.boxes` (pixel
+membership, coverage, IoU), :mod:`.topx` (K, tie-breaking, accuracy), :mod:`.lcd_metrics`,
+:mod:`.pixel_metrics` (labels, normalisation), :mod:`.database` (sampling rule).
+"""
+
+from lcdicd_zoo.evaluation.boxes import (
+    box_areas,
+    box_coverage,
+    box_iou,
+    box_pixel_ranges,
+    selected_pixels_in_boxes,
+)
+from lcdicd_zoo.evaluation.cells import cell_extents, cell_scores, cells_to_pixels, grid_shape
+from lcdicd_zoo.evaluation.database import DatabaseSampler, sample_database, sample_databases
+from lcdicd_zoo.evaluation.inputs import (
+    ProtocolInputError,
+    as_boxes,
+    as_loc_map,
+    benchmark_annotation_ids,
+    benchmark_boxes,
+    benchmark_sizes,
+)
+from lcdicd_zoo.evaluation.lcd_metrics import LCDResult, gt_rank, lcd_metrics
+from lcdicd_zoo.evaluation.pixel_metrics import (
+    PixelHistogram,
+    PixelMetrics,
+    box_mask,
+    evaluate_pixels,
+    histogram_metrics,
+    score_range,
+)
+from lcdicd_zoo.evaluation.topx import (
+    FRACTIONS,
+    MODES,
+    THRESHOLDS,
+    CellRanking,
+    TopXAccumulator,
+    TopXResult,
+    evaluate_topx,
+    num_selected,
+    rank_cells,
+    select_top_cells,
+)
+
+__all__ = [
+    "FRACTIONS",
+    "MODES",
+    "THRESHOLDS",
+    "CellRanking",
+    "DatabaseSampler",
+    "LCDResult",
+    "PixelHistogram",
+    "PixelMetrics",
+    "ProtocolInputError",
+    "TopXAccumulator",
+    "TopXResult",
+    "as_boxes",
+    "as_loc_map",
+    "benchmark_annotation_ids",
+    "benchmark_boxes",
+    "benchmark_sizes",
+    "box_areas",
+    "box_coverage",
+    "box_iou",
+    "box_mask",
+    "box_pixel_ranges",
+    "cell_extents",
+    "cell_scores",
+    "cells_to_pixels",
+    "evaluate_pixels",
+    "evaluate_topx",
+    "grid_shape",
+    "gt_rank",
+    "histogram_metrics",
+    "lcd_metrics",
+    "num_selected",
+    "rank_cells",
+    "sample_database",
+    "sample_databases",
+    "score_range",
+    "select_top_cells",
+    "selected_pixels_in_boxes",
+]
