@@ -6,11 +6,15 @@
 defaults:
   - common                   # seed, output_dir, hydra run / sweep folders
   - data: synthetic          # which benchmark (data/: synthetic, synthetic_tiny, synthetic_paper, folder)
+  - trainer: default         # Lightning Trainer for methods that must be trained first
+  - generic_ae               # generic_ae.* (conf/generic_ae.yaml), shared with `train`
+  - ae_baseline              # ae_baseline.* (conf/ae_baseline.yaml), shared with `train`
   - method@method.random: random   # every method that `methods` may name is configured under method.<name>
   - method@method.oracle: oracle
+  - method@method.ae_baseline: ae_baseline
   - _self_
 
-methods: [random, oracle]    # the methods to run, in table order (names of the method.* entries above)
+methods: [ae_baseline, random, oracle]  # the methods to run, in table order (names of the method.* entries above)
 
 eval:
   setting: simultaneous      # simultaneous: methods find their own hypotheses; gt_viewpoint: given the GT reference

@@ -38,6 +38,12 @@ COMMANDS: dict[str, Command] = {
             "generate (or reuse) and validate a benchmark; print its summary and write a preview sheet",
         ),
         Command(
+            "train",
+            "lcdicd_zoo.commands.train:run",
+            "train",
+            "train a model (model=generic_ae | ae_baseline) on a benchmark and export it to the model cache",
+        ),
+        Command(
             "eval",
             "lcdicd_zoo.commands.eval:run",
             "eval",

@@ -116,7 +116,7 @@ def update_card(card: Card, metrics: dict[str, Any], overrides: list[str]) -> No
         **(card.model.get("Metadata") or {}),
         "Hardware": f"{env['cpu_count']} x {env['processor'] or env['machine']}"
         + (f", {env['cuda']}" if env["cuda"] else ""),
-        "Run time (s)": round(float(metrics["total_s"]), 1),
+        "Run time (s)": round(float(metrics["eval_s"]), 1),
         "Prepare time (s)": round(float(method["timings"]["prepare_s"]), 2),
         "Predict time (ms/query)": round(float(method["timings"]["predict_ms_per_query"]), 2),
         "Command": " ".join(eval_command(card, overrides)),

@@ -7,3 +7,33 @@ Models:
 - Name: random
   In Collection: sanity
   Config: conf/experiment/zoo_random.yaml
+  Metadata:
+    Hardware: 2 x Intel(R) Xeon(R) Processor
+    Run time (s): 3.4
+    Prepare time (s): 0.0
+    Predict time (ms/query): 0.31
+    Command: python -m lcdicd_zoo eval +experiment=zoo_random
+    Packages:
+      lcdicd_zoo: 0.1.0
+      torch: 2.14.1
+      lightning: 2.6.6
+  Results:
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: simultaneous
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 0.0
+      top-5% cov>=25%: 1.47
+      top-10% cov>=50%: 0.63
+      top-10% cov>=25%: 3.99
+      top-15% cov>=50%: 0.63
+      top-15% cov>=25%: 9.24
+      top-20% cov>=50%: 1.26
+      top-20% cov>=25%: 24.58
+      pixel AUROC: 0.4999
+      pixel AP: 0.0806

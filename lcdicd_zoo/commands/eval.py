@@ -94,6 +94,7 @@ def run(cfg: DictConfig) -> dict:
     settings = settings_from(cfg)
     t_start = time.perf_counter()
     bench, report = load_from_config(cfg.data, progress=bool(cfg.eval.progress))
+    t_eval = time.perf_counter()  # card run times exclude generating the benchmark
     queries = select_queries(bench, settings.max_queries, settings.seed)
     databases = sample_query_databases(bench, queries, settings)
     log.info(
@@ -183,6 +184,7 @@ def run(cfg: DictConfig) -> dict:
             "loc": loc_files,
         },
         "total_s": time.perf_counter() - t_start,
+        "eval_s": time.perf_counter() - t_eval,
         "environment": environment(),
         "config": OmegaConf.to_container(cfg, resolve=True),
     }

@@ -6,9 +6,14 @@ from lcdicd_zoo.registry import Registry
 
 METHODS: Registry[type] = Registry("method")
 
+#: the modules that define (and register) the built-in methods, imported by ``list_methods``
+BUILTIN_MODULES = ("lcdicd_zoo.methods.sanity", "lcdicd_zoo.models.ae_baseline.detector")
+
 
 def list_methods(pattern: str = "*") -> list[str]:
     """Registered method names matching an fnmatch ``pattern``."""
-    import lcdicd_zoo.methods  # noqa: F401 - registers the built-in methods
+    import importlib
 
+    for module in BUILTIN_MODULES:
+        importlib.import_module(module)
     return METHODS.names(pattern)

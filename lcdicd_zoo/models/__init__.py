@@ -1,0 +1,1 @@
+"""LightningModules of the zoo, each a thin wrapper over a plain ``nn.Module`` in ``torch_model.py``."""

@@ -1,0 +1,101 @@
+"""The paper's convolutional autoencoder as a plain ``nn.Module`` (usable and exportable without Lightning).
+
+Encoder: one stride-2 convolution per entry of ``channels`` (paper: 128-64-32-16), each followed by
+an optional normalisation layer and ReLU; the decoder mirrors it with stride-2 transposed
+convolutions back to the input channels, then a sigmoid. The bottleneck (``channels[-1]`` maps of
+``input_size / 2**len(channels)``) flattened is the feature: 16 x 16 x 16 = 4096 values at 256 x 256.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+NORMS = ("batch", "instance", "group", "none")
+
+
+class AEOutput(NamedTuple):
+    reconstruction: torch.Tensor  # (B, C, H, W) in [0, 1]
+    bottleneck: torch.Tensor  # (B, channels[-1], H / 2**depth, W / 2**depth)
+
+
+def _norm(kind: str, channels: int) -> nn.Module:
+    if kind == "batch":
+        return nn.BatchNorm2d(channels)
+    if kind == "instance":
+        return nn.InstanceNorm2d(channels, affine=True)
+    if kind == "group":
+        return nn.GroupNorm(min(8, channels), channels)
+    if kind == "none":
+        return nn.Identity()
+    raise ValueError(f"unknown normalisation {kind!r}; expected one of {NORMS}")
+
+
+class ConvAutoencoder(nn.Module):
+    def __init__(
+        self,
+        in_channels: int = 3,
+        channels: Sequence[int] = (128, 64, 32, 16),
+        kernel_size: int = 3,
+        norm: str = "batch",
+        input_size: Sequence[int] = (256, 256),
+    ) -> None:
+        super().__init__()
+        if kernel_size % 2 != 1:
+            raise ValueError(f"kernel_size must be odd (symmetric padding), got {kernel_size}")
+        self.in_channels, self.channels = in_channels, tuple(int(c) for c in channels)
+        self.input_size = (int(input_size[0]), int(input_size[1]))
+        factor = 2 ** len(self.channels)
+        if self.input_size[0] % factor or self.input_size[1] % factor:
+            raise ValueError(f"input_size {self.input_size} must be divisible by 2**len(channels) = {factor}")
+        pad = kernel_size // 2
+        enc: list[nn.Module] = []
+        prev = in_channels
+        for c in self.channels:
+            enc += [
+                nn.Conv2d(prev, c, kernel_size, stride=2, padding=pad),
+                _norm(norm, c),
+                nn.ReLU(inplace=True),
+            ]
+            prev = c
+        self.encoder = nn.Sequential(*enc)
+        dec: list[nn.Module] = []
+        outs = [*reversed(self.channels[:-1]), in_channels]
+        for i, c in enumerate(outs):
+            dec.append(nn.ConvTranspose2d(prev, c, kernel_size, stride=2, padding=pad, output_padding=1))
+            if i < len(outs) - 1:
+                dec += [_norm(norm, c), nn.ReLU(inplace=True)]
+            prev = c
+        self.decoder = nn.Sequential(*dec)
+
+    @property
+    def bottleneck_shape(self) -> tuple[int, int, int]:
+        factor = 2 ** len(self.channels)
+        return (self.channels[-1], self.input_size[0] // factor, self.input_size[1] // factor)
+
+    @property
+    def feature_dim(self) -> int:
+        c, h, w = self.bottleneck_shape
+        return c * h * w
+
+    def _check(self, x: torch.Tensor) -> None:
+        if x.dim() != 4 or x.shape[1] != self.in_channels or tuple(x.shape[-2:]) != self.input_size:
+            raise ValueError(
+                f"expected input (B, {self.in_channels}, {self.input_size[0]}, {self.input_size[1]}), "
+                f"got {tuple(x.shape)}"
+            )
+
+    def forward(self, x: torch.Tensor) -> AEOutput:
+        self._check(x)
+        z = self.encoder(x)
+        return AEOutput(torch.sigmoid(self.decoder(z)), z)
+
+    def encode(self, x: torch.Tensor, normalize: bool = False) -> torch.Tensor:
+        """(B, C, H, W) in [0, 1] -> (B, feature_dim): the flattened bottleneck (L2-normalised if asked)."""
+        self._check(x)
+        z = self.encoder(x).flatten(1)
+        return F.normalize(z, dim=1) if normalize else z

@@ -1,0 +1,179 @@
+"""Train the generic AE on a benchmark's ``train`` images and export it to the model cache."""
+
+from __future__ import annotations
+
+import logging
+import shutil
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+from torch.utils.data import DataLoader
+
+from lcdicd_zoo.data.datamodule import BenchmarkDataModule
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.models.artefacts import artefact_dir, benchmark_fingerprint, read_manifest, write_manifest
+from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE, export_weights
+from lcdicd_zoo.models.training import build_trainer, effective_max_epochs
+
+log = logging.getLogger(__name__)
+
+KIND = "generic_ae"
+WEIGHTS = "model.pt"
+
+
+def network_kwargs(ae_cfg: Mapping[str, Any]) -> dict[str, Any]:
+    n = ae_cfg["network"]
+    return {
+        "in_channels": 3,
+        "channels": [int(c) for c in n["channels"]],
+        "kernel_size": int(n["kernel_size"]),
+        "norm": str(n["norm"]),
+        "input_size": [int(s) for s in n["input_size"]],
+    }
+
+
+def cache_payload(
+    bench: Benchmark, ae_cfg: Mapping[str, Any], trainer_cfg: Mapping[str, Any], seed: int
+) -> dict:
+    """Everything the trained weights depend on (not where they are written or how progress is shown)."""
+    return {
+        "kind": KIND,
+        "benchmark": benchmark_fingerprint(bench),
+        "network": network_kwargs(ae_cfg),
+        "optimizer": ae_cfg["optimizer"],
+        "lr": float(ae_cfg["lr"]),
+        "weight_decay": float(ae_cfg["weight_decay"]),
+        "scheduler": ae_cfg["scheduler"],
+        "batch_size": int(ae_cfg["batch_size"]),
+        "val_fraction": float(ae_cfg["val_fraction"]),
+        "max_epochs": effective_max_epochs(trainer_cfg, ae_cfg["max_epochs"]),
+        "seed": int(seed),
+    }
+
+
+def cached_dir(
+    bench: Benchmark, ae_cfg: Mapping[str, Any], trainer_cfg: Mapping[str, Any], seed: int
+) -> Path:
+    return artefact_dir(KIND, cache_payload(bench, ae_cfg, trainer_cfg, seed), ae_cfg.get("cache_dir"))
+
+
+def build_module(ae_cfg: Mapping[str, Any], preview_dir: Path | None) -> GenericAE:
+    return GenericAE(
+        network=network_kwargs(ae_cfg),
+        optimizer=ae_cfg["optimizer"],
+        lr=float(ae_cfg["lr"]),
+        weight_decay=float(ae_cfg["weight_decay"]),
+        scheduler=ae_cfg["scheduler"],
+        n_previews=int(ae_cfg["n_previews"]),
+        preview_dir=str(preview_dir) if preview_dir is not None else None,
+    )
+
+
+def fit(
+    module: L.LightningModule,
+    train_loader: DataLoader,
+    val_loader: DataLoader | None,
+    trainer_cfg: Mapping[str, Any],
+    run_dir: Path,
+    default_max_epochs: int,
+    progress: bool | None = None,
+) -> tuple[L.Trainer, float]:
+    """One Lightning fit with the project's trainer; returns the trainer and the fit's seconds."""
+    monitor = "val/loss" if val_loader is not None else "train/loss"
+    trainer = build_trainer(trainer_cfg, run_dir, default_max_epochs, monitor=monitor, progress=progress)
+    t0 = time.perf_counter()
+    trainer.fit(module, train_dataloaders=train_loader, val_dataloaders=val_loader)
+    return trainer, time.perf_counter() - t0
+
+
+def train_generic_ae(
+    bench: Benchmark,
+    ae_cfg: Mapping[str, Any],
+    trainer_cfg: Mapping[str, Any],
+    seed: int,
+    run_dir: Path,
+) -> tuple[GenericAE, Path | None]:
+    """Fit on the train role (seeded, validation hold-out) and export to the cache.
+
+    Returns the module and the cache folder (None under ``fast_dev_run``: a smoke run is not a model).
+    """
+    L.seed_everything(seed, workers=True)
+    net_kwargs = network_kwargs(ae_cfg)
+    dm = BenchmarkDataModule(
+        bench,
+        image_size=net_kwargs["input_size"],
+        batch_size=int(ae_cfg["batch_size"]),
+        val_fraction=float(ae_cfg["val_fraction"]),
+        num_workers=int(ae_cfg.get("num_workers", 0)),
+        seed=seed,
+    )
+    module = build_module(ae_cfg, run_dir / "previews")
+    val = dm.val_dataloader() if dm.val_idx else None
+    trainer, seconds = fit(module, dm.train_dataloader(), val, trainer_cfg, run_dir, ae_cfg["max_epochs"])
+    if trainer_cfg.get("fast_dev_run"):
+        log.info("generic_ae: fast_dev_run, nothing exported")
+        return module, None
+    if not trainer.is_global_zero:
+        return module, None
+    payload = cache_payload(bench, ae_cfg, trainer_cfg, seed)
+    folder = cached_dir(bench, ae_cfg, trainer_cfg, seed)
+    tmp = folder.with_name(folder.name + ".tmp")
+    shutil.rmtree(tmp, ignore_errors=True)
+    export_weights(module.net.cpu(), net_kwargs, tmp / WEIGHTS, extra={"key": payload})
+    metrics = {k: float(v) for k, v in trainer.callback_metrics.items()}
+    write_manifest(
+        tmp,
+        {
+            "kind": KIND,
+            "weights": WEIGHTS,
+            "feature_dim": module.net.feature_dim,
+            "key": payload,
+            "train_images": len(dm.train_idx),
+            "val_images": len(dm.val_idx),
+            "fit_seconds": seconds,
+            "final_metrics": metrics,
+            "run_dir": str(run_dir),
+        },
+    )
+    shutil.rmtree(folder, ignore_errors=True)
+    tmp.rename(folder)
+    (run_dir / "exported_to.txt").write_text(f"{folder}\n", encoding="utf-8")
+    log.info("generic_ae: trained in %.1f s, exported to %s", seconds, folder)
+    return module, folder
+
+
+def find_or_train_generic_ae(
+    bench: Benchmark,
+    ae_cfg: Mapping[str, Any],
+    trainer_cfg: Mapping[str, Any],
+    seed: int,
+    *,
+    train_missing: bool,
+    work_dir: Path,
+) -> Path:
+    """The weights file for this benchmark and config: ``ae_cfg.checkpoint``, the cache, or trained now."""
+    if ae_cfg.get("checkpoint"):
+        path = Path(ae_cfg["checkpoint"]).expanduser()
+        if not path.is_file():
+            raise UserError(f"generic_ae.checkpoint={path}: no such file")
+        return path
+    folder = cached_dir(bench, ae_cfg, trainer_cfg, seed)
+    if read_manifest(folder) is not None:
+        return folder / WEIGHTS
+    if not train_missing:
+        raise UserError(
+            f"no generic AE trained for this benchmark and config (looked in {folder}); run "
+            "`python -m lcdicd_zoo train model=generic_ae` with the same data, generic_ae.* and seed "
+            "overrides, or allow eval.train_missing=true"
+        )
+    log.info(
+        "generic_ae: not trained for this benchmark and config yet; training it now (cached in %s)", folder
+    )
+    _, folder = train_generic_ae(bench, ae_cfg, trainer_cfg, seed, work_dir)
+    if folder is None:
+        raise UserError("generic_ae: trainer.fast_dev_run=true trains no usable model; eval needs a real one")
+    return folder / WEIGHTS
