@@ -121,3 +121,15 @@ def small_benchmark(tmp_path: Path) -> Path:
     root = tmp_path / "small"
     write_small_benchmark(root)
     return root
+
+
+@pytest.fixture(scope="session")
+def tiny_benchmark(tmp_path_factory: pytest.TempPathFactory):
+    """The tiny synthetic preset, generated once per test session into a temporary folder."""
+    from helpers import compose
+    from omegaconf import OmegaConf
+
+    from lcdicd_zoo.data.synthetic import SyntheticConfig, generate_benchmark
+
+    gen = OmegaConf.to_container(compose("eval", ["data=synthetic_tiny"]).data.generator, resolve=True)
+    return generate_benchmark(SyntheticConfig.from_dict(gen), tmp_path_factory.mktemp("tiny"))

@@ -9,10 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
+from helpers import compose
 
-from lcdicd_zoo.cli import config_dir
 from lcdicd_zoo.commands.eval import run as run_eval
 from lcdicd_zoo.data.format_v1 import load_benchmark
 from lcdicd_zoo.errors import ConfigError
@@ -29,9 +27,7 @@ from lcdicd_zoo.methods import (
 
 
 def compose_eval(overrides: list[str]):
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
-        return compose("eval", overrides=overrides)
+    return compose("eval", overrides)
 
 
 def test_eval_on_folder_writes_every_report(small_benchmark: Path, tmp_path: Path) -> None:
@@ -43,6 +39,7 @@ def test_eval_on_folder_writes_every_report(small_benchmark: Path, tmp_path: Pat
             "eval.db_size=all",
             f"output_dir={out}",
             "eval.save_loc=true",
+            "methods=[random,oracle]",
             "eval.n_overlays=2",
             "eval.progress=false",
         ]
@@ -76,9 +73,9 @@ def test_eval_on_folder_writes_every_report(small_benchmark: Path, tmp_path: Pat
 
 def test_unknown_method_names_the_configured_ones(small_benchmark: Path, tmp_path: Path) -> None:
     cfg = compose_eval(
-        ["data=folder", f"data.root={small_benchmark}", "methods=[random,lcdicd]", f"output_dir={tmp_path}"]
+        ["data=folder", f"data.root={small_benchmark}", "methods=[random,nosuch]", f"output_dir={tmp_path}"]
     )
-    with pytest.raises(ConfigError, match=r"unknown method 'lcdicd'.*\['oracle', 'random'\]"):
+    with pytest.raises(ConfigError, match=r"unknown method 'nosuch'.*'oracle', 'random'\]"):
         run_eval(cfg)
 
 
@@ -135,34 +132,19 @@ def test_max_queries_is_a_seeded_subset(small_benchmark: Path) -> None:
     assert picks == {(20,), (21,)}  # both possible, each a single sorted id
 
 
-@pytest.fixture(scope="module")
-def tiny_bench(tmp_path_factory: pytest.TempPathFactory):
-    from lcdicd_zoo.data.synthetic import SyntheticConfig, generate_benchmark
-
-    cfg = SyntheticConfig.from_dict(_tiny_generator())
-    return generate_benchmark(cfg, tmp_path_factory.mktemp("tiny"))
-
-
-def _tiny_generator() -> dict:
-    from omegaconf import OmegaConf
-
-    tiny = compose_eval(["data=synthetic_tiny"]).data.generator
-    return OmegaConf.to_container(tiny, resolve=True)
-
-
-def test_constant_scores_like_random_not_like_oracle(tiny_bench) -> None:
+def test_constant_scores_like_random_not_like_oracle(tiny_benchmark) -> None:
     """Ties at the cut are broken by a seeded random order: a constant map selects a random set of
     cells, so its accuracy is random's in expectation and far below the oracle's."""
     settings = EvalSettings(db_size="all", pixel_metrics=False)
     acc = {
-        name: _run(det, tiny_bench, settings, name).topx.accuracy
+        name: _run(det, tiny_benchmark, settings, name).topx.accuracy
         for name, det in [
             ("constant", ConstantDetector()),
             ("random", RandomDetector(0)),
             ("oracle", OracleDetector()),
         ]
     }
-    n = _run(ConstantDetector(), tiny_bench, settings).topx.n_objects
+    n = _run(ConstantDetector(), tiny_benchmark, settings).topx.n_objects
     for x in (10.0, 20.0):
         theta = 0.25
         # binomial spread of a detection rate over n objects, generously 4 sigma of p = 0.5
@@ -170,17 +152,19 @@ def test_constant_scores_like_random_not_like_oracle(tiny_bench) -> None:
         assert acc["oracle"][x][theta] - acc["constant"][x][theta] >= 40
 
 
-def test_oracle_is_perfect_once_the_cut_holds_every_box(tiny_bench) -> None:
+def test_oracle_is_perfect_once_the_cut_holds_every_box(tiny_benchmark) -> None:
     settings = EvalSettings(db_size="all", fractions=(5, 10, 15, 20, 30), pixel_metrics=False)
-    res = _run(OracleDetector(), tiny_bench, settings).topx
+    res = _run(OracleDetector(), tiny_benchmark, settings).topx
     # cells touching a box, over all cells: once X exceeds this, every box cell is selected
     from lcdicd_zoo.data.boxes import box_mask
     from lcdicd_zoo.evaluation.cells import cell_scores
 
     box_cells = total = 0
-    for q in tiny_bench.by_role("query"):
+    for q in tiny_benchmark.by_role("query"):
         m = box_mask(
-            torch.tensor([a.bbox for a in tiny_bench.annotations_of(q.id)]).reshape(-1, 4), q.height, q.width
+            torch.tensor([a.bbox for a in tiny_benchmark.annotations_of(q.id)]).reshape(-1, 4),
+            q.height,
+            q.width,
         )
         cells = cell_scores(m.float(), 10)
         box_cells += int((cells > 0).sum())

@@ -10,10 +10,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from hydra import compose, initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
+from helpers import compose
 
-from lcdicd_zoo.cli import config_dir
 from lcdicd_zoo.zoo import RESULTS_START, load_cards
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,9 +24,7 @@ def test_every_card_is_listed() -> None:
 
 @pytest.mark.parametrize("card", CARDS, ids=lambda c: c.name)
 def test_card_config_composes_and_runs_its_method(card) -> None:
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
-        cfg = compose("eval", overrides=[f"+experiment={card.experiment}"])
+    cfg = compose("eval", [f"+experiment={card.experiment}"])
     assert card.model["Name"] in cfg.methods and card.model["Name"] in cfg.method
     assert (ROOT / card.model["Config"]).is_file()
     assert RESULTS_START in (card.folder / "README.md").read_text()

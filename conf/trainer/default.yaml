@@ -7,6 +7,6 @@ precision: 32-true           # 32-true | 16-mixed | bf16-mixed
 max_epochs: null             # null: each model's own default (generic_ae.max_epochs, ae_baseline.max_epochs)
 fast_dev_run: false          # true: one batch per loop, nothing cached or exported (a smoke test)
 deterministic: true          # deterministic kernels: same seed, same weights on CPU
-log_every_n_steps: 5         # logging interval in optimizer steps
+log_every_n_steps: 1         # logging interval in optimizer steps (small clusters have few steps per epoch)
 enable_progress_bar: true    # Lightning's progress bar
 num_sanity_val_steps: 0      # skip the sanity validation pass (the data is our own)

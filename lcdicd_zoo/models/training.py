@@ -46,9 +46,12 @@ def build_trainer(
     monitor: str | None = "val/loss",
     progress: bool | None = None,
 ) -> L.Trainer:
+    """``progress=False`` (one of many small fits) also hides the model summary unless the config sets it."""
     kwargs = trainer_kwargs(trainer_cfg, default_max_epochs)
     if progress is not None:
         kwargs["enable_progress_bar"] = progress
+        if not progress:
+            kwargs.setdefault("enable_model_summary", False)
     root_dir.mkdir(parents=True, exist_ok=True)
     loggers: list = [CSVLogger(save_dir=str(root_dir), name="logs")]
     if importlib.util.find_spec("tensorboard") is not None:

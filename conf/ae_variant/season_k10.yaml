@@ -1,0 +1,5 @@
+# @package _global_
+# Table A column "season-specific, k=10": 10 AEs per reference season (the query uses its reference's season).
+ae_baseline:
+  k: 10                      # k-means clusters per season
+  variant: season_specific   # one training group per reference season

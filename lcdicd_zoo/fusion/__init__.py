@@ -1,0 +1,25 @@
+"""OPR ranks -> pixel likelihood-of-change in box space (DESIGN §3.5), pooled over hypotheses (§3.6)."""
+
+from lcdicd_zoo.fusion.pooling import MeanPooling, MinPooling
+from lcdicd_zoo.fusion.rank_fusion import (
+    ArithmeticFusion,
+    HarmonicFusion,
+    arithmetic_fusion,
+    box_space_sum,
+    harmonic_fusion,
+)
+from lcdicd_zoo.fusion.registry import FUSIONS, POOLINGS, list_fusions, list_poolings
+
+__all__ = [
+    "FUSIONS",
+    "POOLINGS",
+    "ArithmeticFusion",
+    "HarmonicFusion",
+    "MeanPooling",
+    "MinPooling",
+    "arithmetic_fusion",
+    "box_space_sum",
+    "harmonic_fusion",
+    "list_fusions",
+    "list_poolings",
+]

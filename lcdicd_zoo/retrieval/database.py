@@ -1,0 +1,122 @@
+"""The map's feature database and the per-query LCD-ICD search: NBNN hypotheses and their part ranks
+from one distance matrix (DESIGN §3.3, §3.4, §3.6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import NamedTuple
+
+import torch
+from torch import Tensor
+
+from lcdicd_zoo.retrieval.nbnn import nbnn_scores, part_distances, top_hypotheses
+from lcdicd_zoo.retrieval.ranks import part_ranks
+
+
+@dataclass(frozen=True, eq=False)  # tensor fields: identity equality and hash
+class FeatureDatabase:
+    """``M`` map images with ``n`` part features each.
+
+    ``ids`` (M,) long map image ids; ``feats`` (M, n, D). Proposals are fixed-size (every image of one
+    size gets the same ``num_boxes``), so ``n`` is one number; images with fewer parts are padded and
+    marked in ``valid`` (M, n) bool (None = all real). Padded slots never match or rank.
+    """
+
+    ids: Tensor
+    feats: Tensor
+    valid: Tensor | None = None
+
+    def __post_init__(self) -> None:
+        if self.feats.ndim != 3:
+            raise ValueError(f"feats must be (M, n, D), got shape {tuple(self.feats.shape)}")
+        if self.ids.shape != (self.feats.shape[0],):
+            raise ValueError(f"ids must be ({self.feats.shape[0]},), got shape {tuple(self.ids.shape)}")
+        if self.valid is not None and self.valid.shape != self.feats.shape[:2]:
+            raise ValueError(f"valid must be {tuple(self.feats.shape[:2])}, got {tuple(self.valid.shape)}")
+        if torch.unique(self.ids).numel() != self.ids.numel():
+            raise ValueError("ids must be unique")
+
+    @cached_property
+    def sq_norms(self) -> Tensor:
+        """(M, n) squared norms of the features, computed once for the ``mm`` distance method."""
+        return self.feats.square().sum(dim=2)
+
+    @property
+    def num_images(self) -> int:
+        return self.feats.shape[0]
+
+    @property
+    def num_parts(self) -> int:
+        return self.feats.shape[1]
+
+    @property
+    def num_entries(self) -> int:
+        """Length of every rank list: the real part features in the database (the worst rank)."""
+        return int(self.valid.sum()) if self.valid is not None else self.feats.shape[0] * self.feats.shape[1]
+
+    def rows_of(self, ids: Tensor | list[int]) -> Tensor:
+        """(k,) long row indices of map image ``ids``; an unknown id is an error naming it."""
+        ids = torch.as_tensor(ids, dtype=torch.long, device=self.ids.device).reshape(-1)
+        match = ids[:, None] == self.ids[None, :]  # (k, M)
+        missing = ~match.any(dim=1)
+        if missing.any():
+            raise KeyError(f"map image ids not in the database: {ids[missing].tolist()}")
+        return match.to(torch.int8).argmax(dim=1)
+
+    def subset(self, ids: Tensor | list[int]) -> FeatureDatabase:
+        """The database restricted to ``ids``, rows in the order given (e.g. a query's N-image database)."""
+        rows = self.rows_of(ids)
+        valid = self.valid[rows] if self.valid is not None else None
+        return FeatureDatabase(ids=self.ids[rows], feats=self.feats[rows], valid=valid)
+
+
+def _distances(query_feats: Tensor, database: FeatureDatabase, squared: bool, method: str) -> Tensor:
+    norms = database.sq_norms if method == "mm" else None
+    return part_distances(query_feats, database.feats, database.valid, squared, method, norms)
+
+
+class LCDICDResult(NamedTuple):
+    """Hypotheses best first and the part ranks of each (a plain tuple for unpacking)."""
+
+    hypothesis_ids: Tensor  # (Y,) long map image ids
+    hypothesis_scores: Tensor  # (Y,) float NBNN distances, lower = more similar
+    ranks: Tensor  # (Y, n_q) int64, r[h, j] = min_k r_hjk, 1-based, in [1, database.num_entries]
+
+
+def lcd_icd_scores(
+    query_feats: Tensor,
+    database: FeatureDatabase,
+    n_hypotheses: int = 10,
+    w_full: float = 1.0,
+    w_opr: float = 1.0 / 20,
+    squared: bool = False,
+    rank_method: str = "count",
+    distance: str = "exact",
+) -> LCDICDResult:
+    """Simultaneous LCD-ICD search: the ``n_hypotheses`` NBNN-best map images and their part ranks.
+
+    ``query_feats`` (n_q, D), row 0 the full image. One distance matrix serves both (``distance``: see
+    :data:`~lcdicd_zoo.retrieval.nbnn.DISTANCE_METHODS`); ties in the NBNN score keep database order.
+    """
+    dist = _distances(query_feats, database, squared, distance)
+    rows, scores = top_hypotheses(nbnn_scores(dist, w_full, w_opr), n_hypotheses)
+    return LCDICDResult(database.ids[rows], scores, part_ranks(dist, rows, method=rank_method))
+
+
+def lcd_icd_scores_for(
+    query_feats: Tensor,
+    database: FeatureDatabase,
+    hypothesis_ids: Tensor | list[int],
+    w_full: float = 1.0,
+    w_opr: float = 1.0 / 20,
+    squared: bool = False,
+    rank_method: str = "count",
+    distance: str = "exact",
+) -> LCDICDResult:
+    """Given hypotheses (e.g. the GT reference alone, the GT-viewpoint setting): their NBNN scores and
+    part ranks, in the order given, against the whole database (one distance matrix)."""
+    rows = database.rows_of(hypothesis_ids)
+    dist = _distances(query_feats, database, squared, distance)
+    scores = nbnn_scores(dist[:, rows], w_full, w_opr)
+    return LCDICDResult(database.ids[rows], scores, part_ranks(dist, rows, method=rank_method))
