@@ -21,7 +21,7 @@ lr: 0.002                      # learning rate
 weight_decay: 0.0              # L2 weight decay
 scheduler: cosine              # none | cosine
 batch_size: 16                 # images per batch; a smaller cluster trains on one smaller batch per epoch
-max_epochs: 15                 # epochs per cluster AE unless trainer.max_epochs is set
+max_epochs: 12                 # epochs per cluster AE unless trainer.max_epochs is set
 num_workers: 0                 # DataLoader workers
 n_previews: 4                  # unused by cluster AEs (no validation split: every reference is background)
 inner_progress: false          # show Lightning's bar inside each cluster's fit (the outer bar counts AEs)

@@ -9,12 +9,17 @@ defaults:
   - trainer: default         # Lightning Trainer for methods that must be trained first
   - generic_ae               # generic_ae.* (conf/generic_ae.yaml), shared with `train`
   - ae_baseline              # ae_baseline.* (conf/ae_baseline.yaml), shared with `train`
+  - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full)
+  - feature: generic_ae      # feature/ (generic_ae, thumbnail)
+  - fusion: harmonic         # fusion/ (harmonic, arithmetic)
+  - pooling: min             # pooling/ (min, mean)
+  - method@method.lcdicd: lcdicd
   - method@method.random: random   # every method that `methods` may name is configured under method.<name>
   - method@method.oracle: oracle
   - method@method.ae_baseline: ae_baseline
   - _self_
 
-methods: [ae_baseline, random, oracle]  # the methods to run, in table order (names of the method.* entries above)
+methods: [lcdicd, ae_baseline, random, oracle]  # the methods to run, in table order (method.* entries above)
 
 eval:
   setting: simultaneous      # simultaneous: methods find their own hypotheses; gt_viewpoint: given the GT reference

@@ -83,10 +83,19 @@ def pixel_table(results: Sequence[MethodResult]) -> Table | None:
 
 
 def timing_table(results: Sequence[MethodResult]) -> Table:
-    table = Table("Time", ["method", "prepare [s]", "predict [ms/query]", "protocol [s]"], digits=2)
+    """Prepare, predict per query, each method's own stages per query, and (LCD + ICD) / LCD."""
+    prefix = "stage_ms_per_query/"
+    stages = sorted({k[len(prefix) :] for r in results for k in r.timings if k.startswith(prefix)})
+    columns = ["method", "prepare [s]", "predict [ms/query]", *[f"{s} [ms/query]" for s in stages]]
+    with_ratio = {"lcd", "icd"} <= set(stages)
+    table = Table("Time", [*columns, *(["(LCD+ICD)/LCD"] if with_ratio else []), "protocol [s]"], digits=2)
     for r in results:
         t = r.timings
-        table.rows.append([r.name, t["prepare_s"], t["predict_ms_per_query"], t["protocol_s"]])
+        row = [r.name, t["prepare_s"], t["predict_ms_per_query"], *[t.get(prefix + s, "-") for s in stages]]
+        if with_ratio:
+            lcd, icd = t.get(prefix + "lcd"), t.get(prefix + "icd")
+            row.append((lcd + icd) / lcd if lcd and icd is not None else "-")
+        table.rows.append([*row, t["protocol_s"]])
     return table
 
 

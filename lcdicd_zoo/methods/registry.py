@@ -7,7 +7,11 @@ from lcdicd_zoo.registry import Registry
 METHODS: Registry[type] = Registry("method")
 
 #: the modules that define (and register) the built-in methods, imported by ``list_methods``
-BUILTIN_MODULES = ("lcdicd_zoo.methods.sanity", "lcdicd_zoo.models.ae_baseline.detector")
+BUILTIN_MODULES = (
+    "lcdicd_zoo.methods.sanity",
+    "lcdicd_zoo.models.ae_baseline.detector",
+    "lcdicd_zoo.models.lcdicd.detector",
+)
 
 
 def list_methods(pattern: str = "*") -> list[str]:

@@ -1,0 +1,1 @@
+"""The LCD-ICD detector (the paper's method) and the map feature index it searches."""
