@@ -99,8 +99,9 @@ def test_both_settings_and_the_map_cache(tiny_benchmark, tmp_path: Path) -> None
 
 
 def _pasted_benchmark(root: Path) -> Path:
-    """A map of one reference and 5 distractors (textured noise); the query is the reference with a
-    saturated patch pasted inside the bottom-right grid5 box only ([w/3, w] x [h/3, h] and the full image)."""
+    """A map of the reference, 3 other-place images showing the changed scene (the query plus noise) and
+    2 unrelated noise images; the query is the reference with a saturated patch pasted inside the
+    bottom-right grid5 box only ([w/3, w] x [h/3, h], and the full image)."""
     rng = np.random.default_rng(0)
     w, h = 90, 60
     ref = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
@@ -109,7 +110,12 @@ def _pasted_benchmark(root: Path) -> Path:
     images = [{"id": 1, "file_name": "ref.png", "role": "map", "place": 0, "session": "SU"}]
     write_image(root / "ref.png", ref)
     for i in range(5):
-        write_image(root / f"d{i}.png", rng.integers(0, 256, (h, w, 3), dtype=np.uint8))
+        if i < 3:
+            noisy = query.astype(np.int16) + rng.integers(-3, 4, query.shape)
+            distractor = np.clip(noisy, 0, 255).astype(np.uint8)
+        else:
+            distractor = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+        write_image(root / f"d{i}.png", distractor)
         images.append(
             {"id": 10 + i, "file_name": f"d{i}.png", "role": "map", "place": 1 + i, "session": "SU"}
         )
@@ -130,10 +136,11 @@ def _pasted_benchmark(root: Path) -> Path:
 
 
 def test_gt_viewpoint_puts_the_highest_loc_on_the_pasted_patch(tmp_path: Path) -> None:
-    """With raw-pixel features, every part but those holding the patch finds its twin in the reference
-    at rank 1; parts holding it rank the reference's parts lower. Only the bottom-right box and the
-    full image contain the patch, and only the bottom-right cell [60, 90) x [40, 60) is covered by
-    nothing but patch-holding boxes, so the LoC maximum lies there, on the patch."""
+    """With raw-pixel features, a part without the patch finds its exact twin in the reference: rank 1.
+    A part holding it (the full image, the bottom-right box) is closer to the 3 noisy copies of the
+    changed scene (3 x 6 parts, of which 3 x 2 hold the patch and lie closer than any reference part),
+    so its rank is > 1. The bottom-right cell [60, 90) x [40, 60) is covered by those two boxes only,
+    so the LoC maximum lies there, on the patch; every other pixel has some rank-1 box."""
     bench = load_benchmark(_pasted_benchmark(tmp_path / "b"))
     det = _detector(tmp_path, feature=ThumbnailFeature((12, 18), zero_mean=False, normalize=False))
     det.prepare(bench, PrepareContext())

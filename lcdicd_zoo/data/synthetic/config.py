@@ -436,8 +436,8 @@ PRESET_OVERRIDES: dict[str, dict[str, Any]] = {
         "image_height": 72,
         "n_route_places": 6,
         "queries_per_place": 2,
-        "n_distractor_places": 6,
-        "distractor_sessions_per_place": 1,
+        "n_distractor_places": 8,
+        "distractor_sessions_per_place": 4,
         "n_train_places": 3,
     },
     "paper": {
