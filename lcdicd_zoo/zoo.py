@@ -92,10 +92,10 @@ def _metrics_of(method: dict[str, Any]) -> dict[str, float]:
     crit = "cov" if topx["mode"] == "coverage" else "IoU"
     for x, row in topx["accuracy"].items():
         for theta, acc in row.items():
-            out[f"top-{x}% {crit}>={100 * float(theta):g}%"] = round(float(acc), 2)
+            out[f"top-{x}% {crit}>={100 * float(theta):g}%"] = round(float(acc), 4)  # no double rounding
     if method.get("lcd"):
         for k, v in method["lcd"]["recall_at"].items():
-            out[f"LCD recall@{k}"] = round(float(v), 2)
+            out[f"LCD recall@{k}"] = round(float(v), 4)
     if method.get("pixels"):
         out["pixel AUROC"] = round(float(method["pixels"]["auroc"]), 4)
         out["pixel AP"] = round(float(method["pixels"]["ap"]), 4)

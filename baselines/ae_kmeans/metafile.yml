@@ -11,3 +11,33 @@ Models:
 - Name: ae_baseline
   In Collection: ae_kmeans
   Config: conf/experiment/zoo_ae_kmeans.yaml
+  Metadata:
+    Hardware: 2 x Intel(R) Xeon(R) Processor
+    Run time (s): 4.2
+    Prepare time (s): 0.09
+    Predict time (ms/query): 12.04
+    Command: python -m lcdicd_zoo eval +experiment=zoo_ae_kmeans
+    Packages:
+      lcdicd_zoo: 0.1.0
+      torch: 2.14.1
+      lightning: 2.6.6
+  Results:
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: simultaneous
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 7.3529
+      top-5% cov>=25%: 17.0168
+      top-10% cov>=50%: 15.3361
+      top-10% cov>=25%: 31.3025
+      top-15% cov>=50%: 21.0084
+      top-15% cov>=25%: 39.4958
+      top-20% cov>=50%: 25.8403
+      top-20% cov>=25%: 46.8487
+      pixel AUROC: 0.5404
+      pixel AP: 0.1003

@@ -2,7 +2,8 @@ Collections:
 - Name: lcdicd
   Metadata:
     Training Data: the benchmark's train images (generic AE)
-    Architecture: grid5 OPRs, generic convolutional AE features, NBNN, harmonic rank fusion, min pooling
+    Architecture: grid5 OPRs, generic convolutional AE features, NBNN, harmonic rank
+      fusion, min pooling
   Paper:
     Title: Simultaneous Detection of Loop-Closures and Changed Objects
     URL: https://arxiv.org/abs/1902.09822
@@ -11,3 +12,36 @@ Models:
 - Name: lcdicd
   In Collection: lcdicd
   Config: conf/experiment/zoo_lcdicd.yaml
+  Metadata:
+    Hardware: 2 x Intel(R) Xeon(R) Processor
+    Run time (s): 11.1
+    Prepare time (s): 0.07
+    Predict time (ms/query): 39.79
+    Command: python -m lcdicd_zoo eval +experiment=zoo_lcdicd
+    Packages:
+      lcdicd_zoo: 0.1.0
+      torch: 2.14.1
+      lightning: 2.6.6
+  Results:
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: simultaneous
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 5.2521
+      top-5% cov>=25%: 6.9328
+      top-10% cov>=50%: 11.5546
+      top-10% cov>=25%: 15.1261
+      top-15% cov>=50%: 18.0672
+      top-15% cov>=25%: 22.6891
+      top-20% cov>=50%: 26.0504
+      top-20% cov>=25%: 30.8824
+      LCD recall@1: 9.1667
+      LCD recall@5: 17.0833
+      LCD recall@10: 24.1667
+      pixel AUROC: 0.5182
+      pixel AP: 0.0828

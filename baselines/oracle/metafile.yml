@@ -9,9 +9,9 @@ Models:
   Config: conf/experiment/zoo_oracle.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 26.9
+    Run time (s): 1.7
     Prepare time (s): 0.0
-    Predict time (ms/query): 0.4
+    Predict time (ms/query): 0.66
     Command: python -m lcdicd_zoo eval +experiment=zoo_oracle
     Packages:
       lcdicd_zoo: 0.1.0
@@ -27,8 +27,8 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 42.65
-      top-5% cov>=25%: 96.22
+      top-5% cov>=50%: 42.6471
+      top-5% cov>=25%: 96.2185
       top-10% cov>=50%: 100.0
       top-10% cov>=25%: 100.0
       top-15% cov>=50%: 100.0

@@ -9,7 +9,7 @@ Models:
   Config: conf/experiment/zoo_random.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 3.4
+    Run time (s): 1.4
     Prepare time (s): 0.0
     Predict time (ms/query): 0.31
     Command: python -m lcdicd_zoo eval +experiment=zoo_random
@@ -28,12 +28,12 @@ Models:
       mode: coverage
     Metrics:
       top-5% cov>=50%: 0.0
-      top-5% cov>=25%: 1.47
-      top-10% cov>=50%: 0.63
-      top-10% cov>=25%: 3.99
-      top-15% cov>=50%: 0.63
-      top-15% cov>=25%: 9.24
-      top-20% cov>=50%: 1.26
-      top-20% cov>=25%: 24.58
+      top-5% cov>=25%: 1.4706
+      top-10% cov>=50%: 0.6303
+      top-10% cov>=25%: 3.9916
+      top-15% cov>=50%: 0.6303
+      top-15% cov>=25%: 9.2437
+      top-20% cov>=50%: 1.2605
+      top-20% cov>=25%: 24.5798
       pixel AUROC: 0.4999
       pixel AP: 0.0806

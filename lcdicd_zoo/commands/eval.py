@@ -82,6 +82,17 @@ def _write_csv(rows: list[dict[str, Any]], path: Path) -> None:
         writer.writerows(rows)
 
 
+def _group_choices() -> dict[str, str]:
+    """The config-group options of this run (e.g. feature: thumbnail), when run under Hydra."""
+    from hydra.core.hydra_config import HydraConfig
+
+    if not HydraConfig.initialized():
+        return {}
+    return {
+        str(k): str(v) for k, v in HydraConfig.get().runtime.choices.items() if not str(k).startswith("hydra")
+    }
+
+
 def run(cfg: DictConfig) -> dict:
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -187,6 +198,7 @@ def run(cfg: DictConfig) -> dict:
         "eval_s": time.perf_counter() - t_eval,
         "environment": environment(),
         "config": OmegaConf.to_container(cfg, resolve=True),
+        "choices": _group_choices(),
     }
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=1, default=str) + "\n", encoding="utf-8")
     print(text)

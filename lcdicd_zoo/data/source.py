@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.data.format_v1 import Benchmark, load_benchmark, write_benchmark
 from lcdicd_zoo.errors import ConfigError
 
@@ -47,27 +48,16 @@ def synthetic_root(data_cfg: Mapping[str, Any]) -> Path:
     """The cache folder of a synthetic benchmark: ``<cache>/synthetic/<preset>-<config hash>``."""
     from lcdicd_zoo.data.synthetic import SyntheticConfig
 
-    cfg = SyntheticConfig.from_dict(_as_dict(data_cfg.get("generator") or {}))
+    cfg = SyntheticConfig.from_dict(to_plain(data_cfg.get("generator") or {}))
     preset = str(data_cfg.get("preset") or "custom")
     return cache_dir_of(data_cfg) / "synthetic" / f"{preset}-{cfg.config_hash()}"
-
-
-def _as_dict(value: Any) -> dict:
-    try:
-        from omegaconf import DictConfig, OmegaConf
-
-        if isinstance(value, DictConfig):
-            return OmegaConf.to_container(value, resolve=True)  # type: ignore[return-value]
-    except ImportError:  # pragma: no cover - omegaconf is a dependency
-        pass
-    return dict(value)
 
 
 def _load_synthetic(data_cfg: Mapping[str, Any], progress: bool) -> tuple[Benchmark, LoadReport]:
     from lcdicd_zoo.data.synthetic import SyntheticConfig, generate_benchmark
 
     try:
-        gen_cfg = SyntheticConfig.from_dict(_as_dict(data_cfg.get("generator") or {}))
+        gen_cfg = SyntheticConfig.from_dict(to_plain(data_cfg.get("generator") or {}))
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"data.generator: {exc}") from exc
     root = synthetic_root(data_cfg)

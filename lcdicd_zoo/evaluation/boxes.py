@@ -1,13 +1,9 @@
 """Which pixels a box holds, and how much of it the selected cells cover (coverage, IoU).
 
-Pixel membership (:mod:`lcdicd_zoo.data.boxes`, the one rule used everywhere, pixel metrics included): pixel
-(u, v) -- integer column u, row v, covering [u, u+1) x [v, v+1) -- belongs to box ``[x, y, w, h]``
-iff its centre (u + 0.5, v + 0.5) lies in the half-open [x, x + w) x [y, y + h), clipped to the
-image. So a box holds the columns ``u0 = ceil(x - 0.5) <= u < u1 = ceil(x + w - 0.5)`` and rows
-likewise. On an axis where that range is empty (a box thinner than a pixel between two centres), the
-box takes the one pixel containing its centre on that axis (``floor(x + w / 2)``, clipped), so a box
-containing no pixel centre gets the single pixel containing its centre and ``area(B) >= 1`` always.
-``area(B)`` is the number of pixels of B, not ``w * h``.
+Pixel membership is the rule of :mod:`lcdicd_zoo.data.boxes` (used everywhere, pixel metrics included):
+a pixel belongs to a box when its centre lies in the half-open box, and a box holding no pixel centre
+gets the one pixel containing its centre, so ``area(B) >= 1`` always. ``area(B)`` is the number of
+pixels of B, not ``w * h``.
 """
 
 from __future__ import annotations

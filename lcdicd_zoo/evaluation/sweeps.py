@@ -77,9 +77,11 @@ def write_table_a(sweep_dir: Path) -> list[Path]:
 COMPONENTS = ("proposal", "fusion", "pooling", "feature")
 
 
-def _component(cfg: dict[str, Any], group: str) -> str:
-    """The option name of a component from its resolved config (the ``_target_`` class, shortened)."""
-    target = str(cfg[group].get("_target_", "?")).rsplit(".", 1)[-1]
+def _component(job: dict[str, Any], group: str) -> str:
+    """The config-group option of a component (recorded by eval), else its ``_target_`` class, shortened."""
+    if group in job.get("choices", {}):
+        return job["choices"][group]
+    target = str(job["config"][group].get("_target_", "?")).rsplit(".", 1)[-1]
     for suffix in ("Proposals", "Fusion", "Pooling", "Feature"):
         target = target.removesuffix(suffix)
     return target.lower()
@@ -101,7 +103,7 @@ def comparison_table(job_metrics: list[dict[str, Any]], method: str = "lcdicd") 
         r1 = res["lcd"]["recall_at"].get("1") if res.get("lcd") else None
         table.rows.append(
             [
-                *[_component(m["config"], g) for g in COMPONENTS],
+                *[_component(m, g) for g in COMPONENTS],
                 *[float(acc[f"{x:g}"][f"{t:g}"]) for x, t in acc_cols],
                 float(r1) if r1 is not None else "-",
                 float(res["timings"]["predict_ms_per_query"]),

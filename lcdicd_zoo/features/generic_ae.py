@@ -7,16 +7,12 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig, OmegaConf
 
+from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FEATURES, FeatureExtractor, file_digest
 from lcdicd_zoo.models.generic_ae.lightning_model import load_network
 from lcdicd_zoo.models.generic_ae.train import find_or_train_generic_ae, network_kwargs
-
-
-def _plain(cfg: Any) -> dict[str, Any]:
-    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
 
 
 @FEATURES.register("generic_ae")
@@ -29,7 +25,7 @@ class GenericAEFeature(FeatureExtractor):
 
     def __init__(self, generic_ae: Mapping[str, Any], trainer: Mapping[str, Any], normalize: bool = True):
         super().__init__()
-        self.ae_cfg, self.trainer_cfg = _plain(generic_ae), _plain(trainer)
+        self.ae_cfg, self.trainer_cfg = to_plain(generic_ae), to_plain(trainer)
         net = network_kwargs(self.ae_cfg)
         self.input_size = (int(net["input_size"][0]), int(net["input_size"][1]))
         factor = 2 ** len(net["channels"])

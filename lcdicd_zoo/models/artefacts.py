@@ -9,12 +9,17 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping
+import logging
+import shutil
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
 from lcdicd_zoo.data.format_v1 import ANNOTATIONS_FILE, Benchmark
 from lcdicd_zoo.data.source import default_cache_dir
+from lcdicd_zoo.errors import UserError
+
+log = logging.getLogger(__name__)
 
 MANIFEST = "manifest.json"
 
@@ -48,3 +53,32 @@ def write_manifest(folder: Path, manifest: Mapping[str, Any]) -> Path:
     tmp.write_text(json.dumps(manifest, indent=1, default=str) + "\n", encoding="utf-8")
     tmp.replace(path)  # the manifest is written last: a folder with one holds a complete model
     return path
+
+
+def publish(tmp: Path, folder: Path, manifest: Mapping[str, Any], run_dir: Path) -> Path:
+    """Finish a model exported into ``tmp``: manifest last, then move it to ``folder`` (the cache entry)."""
+    write_manifest(tmp, manifest)
+    shutil.rmtree(folder, ignore_errors=True)
+    tmp.rename(folder)
+    (run_dir / "exported_to.txt").write_text(f"{folder}\n", encoding="utf-8")
+    return folder
+
+
+def find_or_train(
+    what: str, folder: Path, train: Callable[[], Path | None], *, train_missing: bool, command: str
+) -> Path:
+    """The cache entry ``folder`` if complete; else train it now (logged), or fail naming ``command``."""
+    if read_manifest(folder) is not None:
+        return folder
+    if not train_missing:
+        raise UserError(
+            f"no {what} trained for this benchmark and config (looked in {folder}); run `{command}` with "
+            "the same data and model overrides, or allow eval.train_missing=true"
+        )
+    log.info(
+        "%s: not trained for this benchmark and config yet; training it now (cached in %s)", what, folder
+    )
+    out = train()
+    if out is None:
+        raise UserError(f"{what}: trainer.fast_dev_run=true trains no usable model; eval needs a real one")
+    return out

@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
 
+from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.methods.base import ChangeDetector, Prediction, PrepareContext, Query
@@ -24,10 +24,6 @@ from lcdicd_zoo.models.generic_ae.train import find_or_train_generic_ae
 log = logging.getLogger(__name__)
 
 SELECTIONS = ("auto", "gt_reference", "nearest_centroid")
-
-
-def _plain(cfg: Mapping[str, Any] | DictConfig) -> dict[str, Any]:
-    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
 
 
 @METHODS.register("ae_baseline")
@@ -51,8 +47,8 @@ class AEBaselineDetector(ChangeDetector):
     ) -> None:
         if selection not in SELECTIONS:
             raise ConfigError(f"method.ae_baseline.selection must be one of {SELECTIONS}, got {selection!r}")
-        self.cfg, self.trainer_cfg = _plain(config), _plain(trainer)
-        self.generic_ae_cfg = _plain(generic_ae) if generic_ae is not None else None
+        self.cfg, self.trainer_cfg = to_plain(config), to_plain(trainer)
+        self.generic_ae_cfg = to_plain(generic_ae) if generic_ae is not None else None
         self.selection = selection
         self.model: ClusteredAEBaseline | None = None
         self.descriptor_net = None

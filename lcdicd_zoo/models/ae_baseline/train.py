@@ -16,7 +16,13 @@ from lcdicd_zoo.data.datamodule import ImageDataset, collate_samples
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.models.ae_baseline.clustering import describe, fit_kmeans, session_groups
-from lcdicd_zoo.models.artefacts import artefact_dir, benchmark_fingerprint, read_manifest, write_manifest
+from lcdicd_zoo.models.artefacts import (
+    artefact_dir,
+    benchmark_fingerprint,
+    find_or_train,
+    publish,
+    read_manifest,
+)
 from lcdicd_zoo.models.generic_ae.lightning_model import export_weights, load_network
 from lcdicd_zoo.models.generic_ae.train import build_module, fit, network_kwargs
 from lcdicd_zoo.models.training import effective_max_epochs
@@ -142,8 +148,9 @@ def train_ae_baseline(
         log.info("ae_baseline: fast_dev_run, nothing exported")
         shutil.rmtree(tmp, ignore_errors=True)
         return None
-    write_manifest(
+    publish(
         tmp,
+        folder,
         {
             "kind": KIND,
             "key": payload,
@@ -154,10 +161,8 @@ def train_ae_baseline(
             "fit_seconds": total_fit,
             "run_dir": str(run_dir),
         },
+        run_dir,
     )
-    shutil.rmtree(folder, ignore_errors=True)
-    tmp.rename(folder)
-    (run_dir / "exported_to.txt").write_text(f"{folder}\n", encoding="utf-8")
     log.info("ae_baseline: %d AEs trained in %.1f s, exported to %s", len(jobs), total_fit, folder)
     return folder
 
@@ -177,21 +182,10 @@ def find_or_train_ae_baseline(
         if read_manifest(folder) is None:
             raise UserError(f"ae_baseline.checkpoint_dir={folder}: no manifest.json there")
         return folder
-    folder = cached_dir(bench, cfg, trainer_cfg, seed, generic_ae_weights)
-    if read_manifest(folder) is not None:
-        return folder
-    if not train_missing:
-        raise UserError(
-            f"no AE baseline trained for this benchmark and config (looked in {folder}); run "
-            f"`python -m lcdicd_zoo train model=ae_baseline ae_baseline.k={cfg['k']}` with the same data and "
-            "ae_baseline.* overrides, or allow eval.train_missing=true"
-        )
-    log.info(
-        "ae_baseline: not trained for this benchmark and config yet; training it now (cached in %s)", folder
+    return find_or_train(
+        "ae_baseline",
+        cached_dir(bench, cfg, trainer_cfg, seed, generic_ae_weights),
+        lambda: train_ae_baseline(bench, cfg, trainer_cfg, seed, work_dir, generic_ae_weights),
+        train_missing=train_missing,
+        command=f"python -m lcdicd_zoo train model=ae_baseline ae_baseline.k={cfg['k']}",
     )
-    out = train_ae_baseline(bench, cfg, trainer_cfg, seed, work_dir, generic_ae_weights)
-    if out is None:
-        raise UserError(
-            "ae_baseline: trainer.fast_dev_run=true trains no usable model; eval needs a real one"
-        )
-    return out

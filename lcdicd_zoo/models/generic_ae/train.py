@@ -15,7 +15,7 @@ from torch.utils.data import DataLoader
 from lcdicd_zoo.data.datamodule import BenchmarkDataModule
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import UserError
-from lcdicd_zoo.models.artefacts import artefact_dir, benchmark_fingerprint, read_manifest, write_manifest
+from lcdicd_zoo.models.artefacts import artefact_dir, benchmark_fingerprint, find_or_train, publish
 from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE, export_weights
 from lcdicd_zoo.models.training import build_trainer, effective_max_epochs
 
@@ -125,8 +125,9 @@ def train_generic_ae(
     shutil.rmtree(tmp, ignore_errors=True)
     export_weights(module.net.cpu(), net_kwargs, tmp / WEIGHTS, extra={"key": payload})
     metrics = {k: float(v) for k, v in trainer.callback_metrics.items()}
-    write_manifest(
+    publish(
         tmp,
+        folder,
         {
             "kind": KIND,
             "weights": WEIGHTS,
@@ -138,10 +139,8 @@ def train_generic_ae(
             "final_metrics": metrics,
             "run_dir": str(run_dir),
         },
+        run_dir,
     )
-    shutil.rmtree(folder, ignore_errors=True)
-    tmp.rename(folder)
-    (run_dir / "exported_to.txt").write_text(f"{folder}\n", encoding="utf-8")
     log.info("generic_ae: trained in %.1f s, exported to %s", seconds, folder)
     return module, folder
 
@@ -162,18 +161,11 @@ def find_or_train_generic_ae(
             raise UserError(f"generic_ae.checkpoint={path}: no such file")
         return path
     folder = cached_dir(bench, ae_cfg, trainer_cfg, seed)
-    if read_manifest(folder) is not None:
-        return folder / WEIGHTS
-    if not train_missing:
-        raise UserError(
-            f"no generic AE trained for this benchmark and config (looked in {folder}); run "
-            "`python -m lcdicd_zoo train model=generic_ae` with the same data, generic_ae.* and seed "
-            "overrides, or allow eval.train_missing=true"
-        )
-    log.info(
-        "generic_ae: not trained for this benchmark and config yet; training it now (cached in %s)", folder
+    folder = find_or_train(
+        "generic_ae",
+        folder,
+        lambda: train_generic_ae(bench, ae_cfg, trainer_cfg, seed, work_dir)[1],
+        train_missing=train_missing,
+        command="python -m lcdicd_zoo train model=generic_ae",
     )
-    _, folder = train_generic_ae(bench, ae_cfg, trainer_cfg, seed, work_dir)
-    if folder is None:
-        raise UserError("generic_ae: trainer.fast_dev_run=true trains no usable model; eval needs a real one")
     return folder / WEIGHTS
