@@ -6,6 +6,7 @@ import json
 import logging
 from pathlib import Path
 
+from lightning.pytorch.utilities import rank_zero_only
 from omegaconf import DictConfig, OmegaConf
 
 from lcdicd_zoo.data.source import load_from_config
@@ -43,6 +44,8 @@ def run(cfg: DictConfig) -> dict:
             )
         folder = train_ae_baseline(bench, base_cfg, trainer, seed, out_dir, weights)
     result = {"model": name, "exported_to": str(folder) if folder else None, "run_dir": str(out_dir)}
+    if rank_zero_only.rank != 0:  # a DDP worker: rank 0 exports and reports
+        return result
     (out_dir / "train_result.json").write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     print(
         f"{name}: "

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import lightning as L
+from lightning.pytorch.utilities import rank_zero_only
 from torch.utils.data import DataLoader
 from tqdm.auto import tqdm
 
@@ -88,7 +89,10 @@ def train_ae_baseline(
     payload = cache_payload(bench, cfg, trainer_cfg, seed, generic_ae_weights)
     folder = cached_dir(bench, cfg, trainer_cfg, seed, generic_ae_weights)
     tmp = folder.with_name(folder.name + ".tmp")
-    shutil.rmtree(tmp, ignore_errors=True)
+    # Under DDP every rank runs this function; only rank 0 writes the export (others would race on tmp).
+    is_zero = rank_zero_only.rank == 0
+    if is_zero:
+        shutil.rmtree(tmp, ignore_errors=True)
     net_kwargs = network_kwargs(cfg)
     manifest_groups, offset, total_fit = [], 0, 0.0
     jobs = []
@@ -144,9 +148,10 @@ def train_ae_baseline(
                 tmp / "clusters" / f"{name}_{c:02d}.pt",
                 extra={"group": name, "cluster": c, "n_images": len(ids)},
             )
-    if fast:
-        log.info("ae_baseline: fast_dev_run, nothing exported")
-        shutil.rmtree(tmp, ignore_errors=True)
+    if fast or not is_zero:
+        if fast and is_zero:
+            log.info("ae_baseline: fast_dev_run, nothing exported")
+            shutil.rmtree(tmp, ignore_errors=True)
         return None
     publish(
         tmp,
