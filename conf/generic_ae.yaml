@@ -1,7 +1,7 @@
 # @package generic_ae
 # The generic autoencoder (paper §"BoLF Representation"): trained on the benchmark's train images only.
 #   python -m lcdicd_zoo train model=generic_ae [generic_ae.max_epochs=30]
-# Defaults are sized for the 10-minute CPU budget of the main job; experiment=paper_sizes restores 256x256.
+# Defaults are sized for the 10-minute CPU budget of the main job; +experiment=paper_sizes restores 256x256.
 network:
   channels: [128, 64, 32, 16]  # encoder channels, one stride-2 conv each (paper: 128-64-32-16); decoder mirrors them
   kernel_size: 3               # convolution kernel (odd)

@@ -22,6 +22,7 @@ from lcdicd_zoo.models.training import build_trainer, effective_max_epochs
 log = logging.getLogger(__name__)
 
 KIND = "generic_ae"
+QUIET_LOGGERS = ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.seed")
 WEIGHTS = "model.pt"
 
 
@@ -84,9 +85,18 @@ def fit(
 ) -> tuple[L.Trainer, float]:
     """One Lightning fit with the project's trainer; returns the trainer and the fit's seconds."""
     monitor = "val/loss" if val_loader is not None else "train/loss"
-    trainer = build_trainer(trainer_cfg, run_dir, default_max_epochs, monitor=monitor, progress=progress)
-    t0 = time.perf_counter()
-    trainer.fit(module, train_dataloaders=train_loader, val_dataloaders=val_loader)
+    # One of many small fits (a cluster's AE): keep Lightning's per-fit banner (devices, tips) quiet.
+    quiet = [logging.getLogger(n) for n in QUIET_LOGGERS] if progress is False else []
+    levels = [lg.level for lg in quiet]
+    for lg in quiet:
+        lg.setLevel(logging.WARNING)
+    try:
+        trainer = build_trainer(trainer_cfg, run_dir, default_max_epochs, monitor=monitor, progress=progress)
+        t0 = time.perf_counter()
+        trainer.fit(module, train_dataloaders=train_loader, val_dataloaders=val_loader)
+    finally:
+        for lg, level in zip(quiet, levels, strict=True):
+            lg.setLevel(level)
     return trainer, time.perf_counter() - t0
 
 
