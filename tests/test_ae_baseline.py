@@ -120,7 +120,7 @@ def test_detector_selection_rules(tiny_benchmark, trained) -> None:
     rec = tiny_benchmark.image(qid)
     assert pred.loc.shape == (rec.height, rec.width) and bool(torch.isfinite(pred.loc).all())
     assert (
-        det._ae_index(_query(tiny_benchmark, qid, True), None)
+        det._ae_index(_query(tiny_benchmark, qid, True))
         == det.model.ae_of_image[tiny_benchmark.reference_of(qid)]
     )
     with pytest.raises(ConfigError, match="needs the GT reference"):

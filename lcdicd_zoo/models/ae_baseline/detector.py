@@ -81,7 +81,7 @@ class AEBaselineDetector(ChangeDetector):
         self.device = context.device
         log.info("ae_baseline: %d AEs from %s", len(self.model.net), folder)
 
-    def _ae_index(self, query: Query, image_np: np.ndarray | None) -> int:
+    def _ae_index(self, query: Query) -> int:
         mode = self.selection
         if mode == "auto":
             mode = "gt_reference" if query.gt_reference_id is not None else "nearest_centroid"
@@ -89,19 +89,20 @@ class AEBaselineDetector(ChangeDetector):
             if query.gt_reference_id is None:
                 raise ConfigError(
                     "method.ae_baseline.selection=gt_reference needs the GT reference: use "
-                    "eval.setting=gt_viewpoint "
-                    "or selection=nearest_centroid / auto"
+                    "eval.setting=gt_viewpoint or selection=nearest_centroid / auto"
                 )
             return self.model.ae_of_image[int(query.gt_reference_id)]
         d = self.cfg["descriptor"]
+        # descriptors are computed on uint8 RGB, as k-means saw the map images
+        image_np = (query.image.permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
         desc = describe([image_np], d["kind"], d["size"], self.descriptor_net)[0]
         return self.model.ae_for_descriptor(desc)
 
     def predict(self, query: Query) -> Prediction:
-        assert self.model is not None, "prepare() first"
+        if self.model is None:
+            raise RuntimeError("prepare() first")
         t0 = time.perf_counter()
-        image_np = (query.image.permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
-        ae = self._ae_index(query, image_np)
+        ae = self._ae_index(query)
         t1 = time.perf_counter()
         loc = self.model.loc(query.image.to(self.device), ae).cpu()
         t2 = time.perf_counter()

@@ -97,7 +97,8 @@ class LCDICDDetector(L.LightningModule, ChangeDetector):
         dev = self.database.feats.device
         h, w = query.image.shape[-2:]
         t0 = time.perf_counter()
-        feats = encode_batch(query.image[None].to(dev), self.proposal, self.feature)[0]
+        boxes = self.proposal(w, h).to(dev)  # one set of OPRs for the crops and for the fusion
+        feats = encode_batch(query.image[None].to(dev), self.proposal, self.feature, boxes)[0]
         t1 = time.perf_counter()
         db = self.database.subset(query.database_ids.to(dev))
         dist = part_distances(
@@ -115,7 +116,6 @@ class LCDICDDetector(L.LightningModule, ChangeDetector):
             scores = nbnn_scores(dist[:, rows], self.w_full, self.w_opr)
         t2 = time.perf_counter()
         ranks = part_ranks(dist, rows, method=self.rank_method)  # (Y, n_q), reuses LCD's distances
-        boxes = self.proposal(w, h).to(dev)
         loc = self.pooling(self.fusion(boxes, ranks, h, w, worst_rank=db.num_entries))
         t3 = time.perf_counter()
         return Prediction(

@@ -28,10 +28,15 @@ Proposal = Callable[[int, int], torch.Tensor]
 
 
 @torch.no_grad()
-def encode_batch(images: torch.Tensor, proposal: Proposal, extractor: FeatureExtractor) -> torch.Tensor:
-    """(B, 3, H, W) images of one size -> (B, n, D) features of their n OPR crops, one forward pass."""
+def encode_batch(
+    images: torch.Tensor, proposal: Proposal, extractor: FeatureExtractor, boxes: torch.Tensor | None = None
+) -> torch.Tensor:
+    """(B, 3, H, W) images of one size -> (B, n, D) features of their n OPR crops, one forward pass.
+
+    ``boxes``: the proposal's (n, 4) boxes for this size when the caller already has them.
+    """
     b, _, h, w = images.shape
-    boxes = proposal(w, h).to(images.device)
+    boxes = (proposal(w, h) if boxes is None else boxes).to(images.device)
     crops = crop_boxes(images, boxes, extractor.input_size)
     return extractor(crops).reshape(b, boxes.shape[0], -1)
 
