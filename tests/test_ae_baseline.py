@@ -157,3 +157,15 @@ def test_train_command_fast_dev_run_of_both_models(tmp_path: Path, monkeypatch) 
         result = run(cfg)
         assert result["model"] == model and result["exported_to"] is None
     assert not (tmp_path / "cache" / "models").exists()  # smoke runs leave no model behind
+
+
+def test_given_checkpoints_that_do_not_exist_are_clear_errors(tiny_benchmark, tmp_path: Path) -> None:
+    from lcdicd_zoo.models.generic_ae.train import find_or_train_generic_ae
+
+    cfg = _cfg(checkpoint_dir=str(tmp_path / "nowhere"))
+    with pytest.raises(UserError, match=r"ae_baseline.checkpoint_dir=.*nowhere: no manifest.json there"):
+        find_or_train_ae_baseline(tiny_benchmark, cfg, _trainer(), 0, train_missing=True, work_dir=tmp_path)
+    ae_cfg = OmegaConf.to_container(compose("train").generic_ae, resolve=True)
+    ae_cfg["checkpoint"] = str(tmp_path / "model.pt")
+    with pytest.raises(UserError, match=r"generic_ae.checkpoint=.*model.pt: no such file"):
+        find_or_train_generic_ae(tiny_benchmark, ae_cfg, _trainer(), 0, train_missing=True, work_dir=tmp_path)

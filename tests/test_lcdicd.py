@@ -199,3 +199,22 @@ class ColorHistogram(FeatureExtractor):
     assert metrics["config"]["feature"]["_target_"] == "mypkg.colorhist.ColorHistogram"
     assert metrics["methods"]["lcdicd"]["lcd"]["n_queries"] == 12
     assert list((tmp_path / "cache" / "features").glob("map-*.pt"))
+
+
+def test_lightning_predict_runs_the_detector(tiny_benchmark, tmp_path: Path) -> None:
+    """``Trainer.predict`` over a DataLoader of queries gives the same answers as ``predict``."""
+    import lightning as L
+    from torch.utils.data import DataLoader
+
+    det = _detector(tmp_path, n_hypotheses=3)
+    det.prepare(tiny_benchmark, PrepareContext())
+    qids = sorted(r.id for r in tiny_benchmark.by_role("query"))[:3]
+    queries = [_query(tiny_benchmark, q, gt=False) for q in qids]
+    trainer = L.Trainer(accelerator="cpu", devices=1, logger=False, enable_progress_bar=False)
+    batches = trainer.predict(det, DataLoader(queries, batch_size=2, collate_fn=list))
+    preds = [p for batch in batches for p in batch]
+    assert len(preds) == 3
+    for q, p in zip(queries, preds, strict=True):
+        direct = det.predict(q)
+        assert torch.equal(p.hypothesis_ids, direct.hypothesis_ids)
+        torch.testing.assert_close(p.loc, direct.loc)

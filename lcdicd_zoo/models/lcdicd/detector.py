@@ -13,6 +13,7 @@ import time
 from typing import Any
 
 import lightning as L
+import torch
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.features.base import FeatureExtractor
@@ -126,6 +127,12 @@ class LCDICDDetector(L.LightningModule, ChangeDetector):
         )
 
     # ------------------------------------------------------------------ Lightning
+    def transfer_batch_to_device(
+        self, batch: list[Query], device: torch.device, dataloader_idx: int
+    ) -> list[Query]:
+        """Queries hold frozen records; ``predict`` moves their tensors to the database's device itself."""
+        return batch
+
     def predict_step(self, batch: list[Query], batch_idx: int = 0) -> list[Prediction]:
         """A batch is a list of :class:`Query` (``DataLoader(..., collate_fn=list)``)."""
         return [self.predict(q) for q in batch]
