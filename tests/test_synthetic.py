@@ -291,7 +291,7 @@ def _load_yaml(name: str) -> dict:
 
 def test_default_yaml_equals_dataclass_defaults() -> None:
     d = _load_yaml("synthetic.yaml")
-    assert list(d) == ["kind", "preset", "cache_dir", "export_dir", "generator"]
+    assert list(d) == ["kind", "preset", "cache_dir", "export_dir", "workers", "generator"]
     assert d["kind"] == "synthetic" and d["preset"] == "default"
     assert d["cache_dir"] is None and d["export_dir"] is None
     assert d["generator"] == SyntheticConfig().to_dict()

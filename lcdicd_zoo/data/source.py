@@ -71,7 +71,7 @@ def _load_synthetic(data_cfg: Mapping[str, Any], progress: bool) -> tuple[Benchm
     shutil.rmtree(tmp, ignore_errors=True)
     log.info("synthetic benchmark: generating into %s", root)
     try:
-        generate_benchmark(gen_cfg, tmp, progress=progress)
+        generate_benchmark(gen_cfg, tmp, progress=progress, workers=int(data_cfg.get("workers") or 1))
         seconds = time.perf_counter() - t0
         try:
             tmp.rename(root)
