@@ -1,6 +1,7 @@
 # NCLT-like scale (the paper: 986 annotated changes, 2,959 map images): about 3,000 map images and
 # 990 queries at 616x808 (half the paper's 1232x1616 portrait frames; image_width/height go up to
-# 1232/1616). Slow (tens of minutes) and GBs on disk. Use: `python -m lcdicd_zoo eval data=synthetic_paper`.
+# 1232/1616). 459 s to generate with data.workers=2 here, 3.5 GB on disk.
+# Use: `python -m lcdicd_zoo eval data=synthetic_paper data.workers=2`.
 defaults: [synthetic, _self_]
 
 preset: paper                           # preset name; names the cache folder
