@@ -25,8 +25,7 @@ from lcdicd_zoo.models.artefacts import (
     read_manifest,
 )
 from lcdicd_zoo.models.generic_ae.lightning_model import export_weights, load_network
-from lcdicd_zoo.models.generic_ae.train import build_module, fit, network_kwargs
-from lcdicd_zoo.models.training import effective_max_epochs
+from lcdicd_zoo.models.generic_ae.train import build_module, fit, fit_payload, network_kwargs
 
 log = logging.getLogger(__name__)
 
@@ -48,14 +47,7 @@ def cache_payload(
         "descriptor": dict(cfg["descriptor"]),
         "descriptor_weights": str(generic_ae_weights) if cfg["descriptor"]["kind"] == "generic_ae" else None,
         "kmeans": dict(cfg["kmeans"]),
-        "network": network_kwargs(cfg),
-        "optimizer": cfg["optimizer"],
-        "lr": float(cfg["lr"]),
-        "weight_decay": float(cfg["weight_decay"]),
-        "scheduler": cfg["scheduler"],
-        "batch_size": int(cfg["batch_size"]),
-        "max_epochs": effective_max_epochs(trainer_cfg, cfg["max_epochs"]),
-        "seed": int(seed),
+        **fit_payload(cfg, trainer_cfg, seed),
     }
 
 

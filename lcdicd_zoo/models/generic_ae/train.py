@@ -44,13 +44,20 @@ def cache_payload(
     return {
         "kind": KIND,
         "benchmark": benchmark_fingerprint(bench),
+        **fit_payload(ae_cfg, trainer_cfg, seed),
+        "val_fraction": float(ae_cfg["val_fraction"]),
+    }
+
+
+def fit_payload(ae_cfg: Mapping[str, Any], trainer_cfg: Mapping[str, Any], seed: int) -> dict[str, Any]:
+    """The settings of one AE fit that its weights depend on; part of every AE model's cache key."""
+    return {
         "network": network_kwargs(ae_cfg),
         "optimizer": ae_cfg["optimizer"],
         "lr": float(ae_cfg["lr"]),
         "weight_decay": float(ae_cfg["weight_decay"]),
         "scheduler": ae_cfg["scheduler"],
         "batch_size": int(ae_cfg["batch_size"]),
-        "val_fraction": float(ae_cfg["val_fraction"]),
         "max_epochs": effective_max_epochs(trainer_cfg, ae_cfg["max_epochs"]),
         "seed": int(seed),
     }
