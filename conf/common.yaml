@@ -1,5 +1,6 @@
-# Keys shared by every command (benchmark, train, eval): seed, device, where outputs go.
+# Keys shared by every command (benchmark, train, eval): seed, caches, where outputs go.
 seed: 0                      # global seed: data sampling, tie-breaking, training (seed_everything)
+cache_dir: null              # root of the model and map-feature cache (null: $LCDICD_ZOO_CACHE or ~/.cache/lcdicd_zoo); benchmarks: data.cache_dir
 output_dir: ${hydra:runtime.output_dir}   # every file a run writes goes under here (never a chdir)
 
 hydra:

@@ -1,4 +1,4 @@
-# Run several change detectors head to head on one benchmark under one protocol (DESIGN.md §5).
+# Run several change detectors head to head on one benchmark under one protocol (README, "Evaluation").
 #   python -m lcdicd_zoo eval                                        # default synthetic benchmark, methods below
 #   python -m lcdicd_zoo eval data=synthetic_tiny methods=[random,oracle]
 #   python -m lcdicd_zoo eval data=folder data.root=/path/to/benchmark eval.save_loc=true
@@ -7,8 +7,8 @@ defaults:
   - common                   # seed, output_dir, hydra run / sweep folders
   - data: synthetic          # which benchmark (data/: synthetic, synthetic_tiny, synthetic_paper, folder)
   - trainer: default         # Lightning Trainer for methods that must be trained first
-  - generic_ae               # generic_ae.* (conf/generic_ae.yaml), shared with `train`
-  - ae_baseline              # ae_baseline.* (conf/ae_baseline.yaml), shared with `train`
+  - model@generic_ae: generic_ae     # generic_ae.* (conf/model/generic_ae.yaml), the same config `train` fits
+  - model@ae_baseline: ae_baseline   # ae_baseline.* (conf/model/ae_baseline.yaml)
   - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full)
   - feature: generic_ae      # feature/ (generic_ae, thumbnail)
   - fusion: harmonic         # fusion/ (harmonic, arithmetic)

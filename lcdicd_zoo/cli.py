@@ -56,6 +56,12 @@ COMMANDS: dict[str, Command] = {
             "time LCD and ICD per query for map sizes N = 100 / 1,000 / 10,000 (synthetic features)",
         ),
         Command(
+            "list",
+            "lcdicd_zoo.commands.list_options:run",
+            "list",
+            "list the options of every config group (methods, models, proposals, ...) with a description",
+        ),
+        Command(
             "zoo",
             "lcdicd_zoo.commands.zoo:run",
             "zoo",
@@ -131,6 +137,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = list(sys.argv[1:] if argv is None else argv)
     if args and args[0] in COMMANDS:
         name, rest = args[0], args[1:]
+        if name == "list" and rest and "=" not in rest[0] and not rest[0].startswith("-"):
+            rest = [f"list.group={rest[0]}", *rest[1:]]  # `list feature` reads as `list list.group=feature`
     elif os.environ.get(COMMAND_ENV) in COMMANDS and (
         not args or not args[0].startswith("-") and "=" in args[0]
     ):

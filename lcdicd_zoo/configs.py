@@ -1,7 +1,8 @@
-"""Config values as plain Python containers (OmegaConf nodes resolved), for hashing and storing."""
+"""Config values as plain Python containers, and the fingerprint of a component built from one."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
@@ -10,3 +11,17 @@ from omegaconf import DictConfig, OmegaConf
 
 def to_plain(cfg: Mapping[str, Any] | DictConfig) -> dict[str, Any]:
     return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+
+
+def fingerprint(component: Any) -> dict[str, Any]:
+    """``{"_target_": <import path>, **constructor arguments}`` of a dataclass component.
+
+    This is the component's config as ``hydra.utils.instantiate`` read it, so a cache keyed on it
+    changes exactly when the config does.
+    """
+    if not dataclasses.is_dataclass(component) or isinstance(component, type):
+        raise TypeError(
+            f"{type(component).__name__} is not a dataclass instance: it has no config fingerprint"
+        )
+    cls = type(component)
+    return {"_target_": f"{cls.__module__}.{cls.__qualname__}", **dataclasses.asdict(component)}

@@ -12,18 +12,13 @@ import torch
 from helpers import compose
 
 from lcdicd_zoo.commands.eval import run as run_eval
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import load_benchmark
+from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.engine import EvalSettings, evaluate_method, sample_query_databases, select_queries
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
-from lcdicd_zoo.methods import (
-    ChangeDetector,
-    OracleDetector,
-    Prediction,
-    PrepareContext,
-    Query,
-    RandomDetector,
-)
+from lcdicd_zoo.models.sanity.detector import OracleDetector, RandomDetector
 
 
 def compose_eval(overrides: list[str]):
@@ -101,7 +96,7 @@ class BadDetector(ChangeDetector):
 def _run(det: ChangeDetector, bench, settings: EvalSettings, name: str = "m"):
     queries = select_queries(bench, settings.max_queries, settings.seed)
     dbs = sample_query_databases(bench, queries, settings)
-    return evaluate_method(name, det, bench, queries, dbs, settings, PrepareContext(), progress=False)
+    return evaluate_method(name, det, bench, queries, dbs, settings, RunContext(), progress=False)
 
 
 @pytest.mark.parametrize(

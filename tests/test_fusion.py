@@ -11,16 +11,12 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from lcdicd_zoo.fusion import (
-    FUSIONS,
-    POOLINGS,
     ArithmeticFusion,
     HarmonicFusion,
     MeanPooling,
     MinPooling,
     arithmetic_fusion,
     harmonic_fusion,
-    list_fusions,
-    list_poolings,
 )
 from lcdicd_zoo.proposals import Grid5Proposals, crop_boxes
 from lcdicd_zoo.retrieval import FeatureDatabase, lcd_icd_scores_for
@@ -109,7 +105,7 @@ def naive_fusion(boxes: torch.Tensor, ranks: torch.Tensor, h: int, w: int, worst
 def test_fusion_matches_naive_reference_on_random_boxes(rule: str) -> None:
     g = torch.Generator().manual_seed(3)
     h, w, y = 13, 17, 3
-    fuse = FUSIONS.get(rule)()
+    fuse = {"harmonic": HarmonicFusion, "arithmetic": ArithmeticFusion}[rule]()
     for trial in range(12):
         n = int(torch.randint(1, 7, (1,), generator=g))
         size = torch.tensor([w, h], dtype=torch.float64)
@@ -126,16 +122,7 @@ def test_fusion_matches_naive_reference_on_random_boxes(rule: str) -> None:
         assert torch.allclose(got.double(), expected, rtol=1e-6, atol=1e-5), (trial, boxes, ranks)
 
 
-def test_registries_and_yamls() -> None:
-    assert list_fusions() == ["arithmetic", "harmonic"]
-    assert list_poolings() == ["mean", "min"]
-    assert list_poolings("mi*") == ["min"]
-    with pytest.raises(ValueError, match="already registered"):
-        FUSIONS.register("harmonic")(ArithmeticFusion)
-    with pytest.raises(ValueError, match="already registered"):
-        POOLINGS.register("min")(MeanPooling)
-    with pytest.raises(KeyError, match="geometric"):
-        FUSIONS.get("geometric")
+def test_yamls_instantiate_the_rules() -> None:
     for group, name, cls in [
         ("fusion", "harmonic", HarmonicFusion),
         ("fusion", "arithmetic", ArithmeticFusion),

@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 import torch
 from helpers import compose
-from omegaconf import OmegaConf
+from hydra.utils import instantiate
 
-from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE, export_weights, load_network, preview_grid
+from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.errors import ConfigError, UserError
+from lcdicd_zoo.models.generic_ae.lightning_model import preview_grid
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
-from lcdicd_zoo.models.generic_ae.train import train_generic_ae
+from lcdicd_zoo.models.generic_ae.trainable import GenericAETrainable
+from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
+from lcdicd_zoo.training import cache_entry, find_or_fit, fit_and_publish
 
 
 @pytest.mark.parametrize(
@@ -56,7 +62,8 @@ def test_weights_round_trip_with_weights_only(tmp_path: Path) -> None:
         "in_channels": 3,
     }
     net = ConvAutoencoder(**kwargs).eval()
-    path = export_weights(net, kwargs, tmp_path / "m.pt")
+    assert net.init_args == kwargs
+    path = export_weights(net, tmp_path / "m.pt")
     payload = torch.load(path, weights_only=True)  # no pickled code: plain tensors and primitives
     assert payload["network"] == kwargs
     x = torch.rand(2, 3, 32, 32)
@@ -70,19 +77,22 @@ def test_preview_grid_layout() -> None:
     assert grid.shape == (4, 6, 3) and grid[2:, 3:].min() == 255 and grid[:2].max() == 0
 
 
-def _ae_cfg(**over) -> dict:
-    cfg = OmegaConf.to_container(compose("train").generic_ae, resolve=True)
-    cfg.update(
-        {"network": {**cfg["network"], "channels": [16, 8, 8], "input_size": [32, 32]}, "batch_size": 8}
-    )
-    cfg.update(over)
-    return cfg
+SMALL = [
+    "generic_ae.module.net.channels=[16,8,8]",
+    "generic_ae.module.net.input_size=[32,32]",
+    "generic_ae.batch_size=8",
+]
 
 
-def _trainer(**over) -> dict:
-    t = OmegaConf.to_container(compose("train").trainer, resolve=True)
-    t.update({"enable_progress_bar": False, **over})
-    return t
+def small_model(*overrides: str) -> GenericAETrainable:
+    """The shipped generic_ae config, shrunk: a 3-stage 32x32 AE (the same construction path as eval)."""
+    return instantiate(compose("train", [*SMALL, *overrides]).generic_ae)
+
+
+def context(tmp_path: Path, seed: int = 0, **trainer: object) -> RunContext:
+    t = to_plain(compose("train").trainer)
+    t.update({"enable_progress_bar": False, **trainer})
+    return RunContext(seed=seed, trainer=t, cache_dir=str(tmp_path / "cache"), work_dir=tmp_path / "work")
 
 
 def _train_mse(net: ConvAutoencoder, bench) -> float:
@@ -93,38 +103,82 @@ def _train_mse(net: ConvAutoencoder, bench) -> float:
         return float(((net.eval()(x).reconstruction - x) ** 2).mean())
 
 
-def test_training_lowers_the_loss_and_is_deterministic(tiny_benchmark, tmp_path: Path, monkeypatch) -> None:
-    monkeypatch.setenv("LCDICD_ZOO_CACHE", str(tmp_path / "cache"))
+def test_config_builds_the_module_all_the_way_down() -> None:
+    """conf/model/generic_ae.yaml: trainable -> GenericAE -> ConvAutoencoder, Adam and a cosine schedule
+    annealed over the model's own epoch budget (T_max interpolates max_epochs)."""
+    model = small_model("generic_ae.max_epochs=7", "generic_ae.module.optimizer.lr=0.01")
+    module = model.build_module()
+    assert isinstance(module.net, ConvAutoencoder) and module.net.input_size == model.input_size == (32, 32)
+    assert model.feature_dim == module.net.feature_dim == 8 * 4 * 4
+    opt = module.hparams.optimizer(params=module.net.parameters())
+    assert isinstance(opt, torch.optim.Adam) and opt.defaults["lr"] == 0.01
+    assert module.hparams.scheduler(optimizer=opt).T_max == 7
+    assert model.build_module().net is not module.net  # every fit gets a fresh network
+
+
+def test_training_lowers_the_loss_and_is_deterministic(tiny_benchmark, tmp_path: Path) -> None:
     torch.manual_seed(0)
-    before = _train_mse(
-        GenericAE(network={"channels": [16, 8, 8], "input_size": [32, 32]}).net, tiny_benchmark
-    )
-    m1, folder1 = train_generic_ae(
-        tiny_benchmark, _ae_cfg(lr=0.01), _trainer(max_epochs=30), 0, tmp_path / "a"
-    )
-    after = _train_mse(m1.net, tiny_benchmark)
+    before = _train_mse(ConvAutoencoder(channels=[16, 8, 8], input_size=[32, 32]), tiny_benchmark)
+    model = small_model("generic_ae.module.optimizer.lr=0.01", "generic_ae.max_epochs=30")
+    folder1 = fit_and_publish(model, tiny_benchmark, context(tmp_path), tmp_path / "a")
+    after = _train_mse(model.load(folder1), tiny_benchmark)
     assert after < 0.5 * before, (before, after)
-    m2, folder2 = train_generic_ae(
-        tiny_benchmark, _ae_cfg(lr=0.01), _trainer(max_epochs=30), 0, tmp_path / "b"
-    )
+    folder2 = fit_and_publish(model, tiny_benchmark, context(tmp_path), tmp_path / "b")
     assert folder1 == folder2  # same benchmark, config and seed -> same cache key
-    for (k, a), (_, b) in zip(m1.net.state_dict().items(), m2.net.state_dict().items(), strict=True):
-        assert torch.equal(a, b), k
-    m3, _ = train_generic_ae(tiny_benchmark, _ae_cfg(), _trainer(max_epochs=1), 1, tmp_path / "c")
-    assert not torch.equal(m3.net.encoder[0].weight, m1.net.encoder[0].weight)
+    w1 = torch.load(folder1 / "model.pt", weights_only=True)["state_dict"]
+    w2 = torch.load(folder2 / "model.pt", weights_only=True)["state_dict"]
+    assert w1.keys() == w2.keys() and all(torch.equal(w1[k], w2[k]) for k in w1)
+    other = fit_and_publish(small_model("generic_ae.max_epochs=1"), tiny_benchmark, context(tmp_path, seed=1),
+                            tmp_path / "c")  # fmt: skip
+    assert other != folder1
+    assert not torch.equal(model.load(other).encoder[0].weight, model.load(folder1).encoder[0].weight)
     # exported artefacts: weights, manifest, Lightning's last.ckpt, CSV log, previews
     assert (folder1 / "model.pt").is_file() and (folder1 / "manifest.json").is_file()
-    assert (tmp_path / "a" / "checkpoints" / "last.ckpt").is_file()
-    assert list((tmp_path / "a" / "logs").glob("version_*/metrics.csv"))
-    assert list((tmp_path / "a" / "previews").glob("recon_epoch*.png"))
-    torch.testing.assert_close(
-        load_network(folder1 / "model.pt").encoder[0].weight, m1.net.encoder[0].weight.cpu()
+    assert (tmp_path / "b" / "checkpoints" / "last.ckpt").is_file()
+    assert list((tmp_path / "b" / "logs").glob("version_*/metrics.csv"))
+    assert list((tmp_path / "b" / "previews").glob("recon_epoch*.png"))
+    # eval's path finds what train published, and trains nothing
+    assert find_or_fit(model, tiny_benchmark, replace(context(tmp_path), train_missing=False)) == folder1
+
+
+def test_cache_key_follows_the_config(tiny_benchmark, tmp_path: Path) -> None:
+    """Every weight-changing setting moves the key; display-only and worker settings do not."""
+    ctx = context(tmp_path)
+    base = cache_entry(small_model(), tiny_benchmark, ctx).folder
+    changes = ["generic_ae.module.optimizer.lr=0.01", "generic_ae.max_epochs=3", "generic_ae.batch_size=4",
+               "generic_ae.module.net.norm=group", "generic_ae.val_fraction=0.2"]  # fmt: skip
+    for change in changes:
+        assert cache_entry(small_model(change), tiny_benchmark, ctx).folder != base, change
+    assert cache_entry(small_model("generic_ae.num_workers=2"), tiny_benchmark, ctx).folder == base
+    assert (
+        cache_entry(small_model(), tiny_benchmark, context(tmp_path, enable_progress_bar=True)).folder == base
     )
+    assert (
+        cache_entry(small_model(), tiny_benchmark, context(tmp_path, precision="bf16-mixed")).folder != base
+    )
+    assert cache_entry(small_model(), tiny_benchmark, context(tmp_path, seed=1)).folder != base
 
 
-def test_fast_dev_run_exports_nothing(tiny_benchmark, tmp_path: Path, monkeypatch) -> None:
-    monkeypatch.setenv("LCDICD_ZOO_CACHE", str(tmp_path / "cache"))
-    module, folder = train_generic_ae(
-        tiny_benchmark, _ae_cfg(), _trainer(fast_dev_run=True), 0, tmp_path / "r"
+def test_fast_dev_run_exports_nothing(tiny_benchmark, tmp_path: Path) -> None:
+    folder = fit_and_publish(
+        small_model(), tiny_benchmark, context(tmp_path, fast_dev_run=True), tmp_path / "r"
     )
     assert folder is None and not (tmp_path / "cache").exists()
+
+
+def test_missing_model_names_the_train_command_and_checkpoints_are_checked(
+    tiny_benchmark, tmp_path: Path
+) -> None:
+    ctx = replace(context(tmp_path), train_missing=False)
+    with pytest.raises(
+        UserError, match=r"run `python -m lcdicd_zoo train model=generic_ae` with the same data"
+    ):
+        find_or_fit(small_model(), tiny_benchmark, ctx)
+    given = small_model(f"generic_ae.checkpoint={tmp_path / 'nowhere'}")
+    with pytest.raises(UserError, match=r"generic_ae.checkpoint=.*nowhere: no manifest.json there"):
+        find_or_fit(given, tiny_benchmark, ctx)
+
+
+def test_trainer_max_epochs_is_refused_with_the_model_key(tiny_benchmark, tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match=r"set generic_ae.max_epochs / ae_baseline.max_epochs"):
+        fit_and_publish(small_model(), tiny_benchmark, context(tmp_path, max_epochs=2), tmp_path / "r")

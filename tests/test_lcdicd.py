@@ -13,13 +13,12 @@ import torch
 from helpers import compose
 from hydra.utils import instantiate
 
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import load_benchmark, write_image
-from lcdicd_zoo.features import list_features
+from lcdicd_zoo.detector import Query
 from lcdicd_zoo.features.thumbnail import ThumbnailFeature
 from lcdicd_zoo.fusion.pooling import MinPooling
 from lcdicd_zoo.fusion.rank_fusion import HarmonicFusion
-from lcdicd_zoo.methods.base import PrepareContext, Query
-from lcdicd_zoo.methods.registry import list_methods
 from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_images
 from lcdicd_zoo.proposals.grid import Grid5Proposals
@@ -39,15 +38,9 @@ def _detector(tmp_path: Path, **kw) -> LCDICDDetector:
         feature,
         HarmonicFusion(),
         MinPooling(),
-        cache_dir=str(tmp_path),
         progress=False,
         **kw,
     )
-
-
-def test_registries_list_the_components() -> None:
-    assert {"lcdicd", "ae_baseline", "random", "oracle"} <= set(list_methods())
-    assert list_features() == ["generic_ae", "thumbnail"]
 
 
 def test_config_composes_the_detector(tmp_path: Path) -> None:
@@ -59,7 +52,7 @@ def test_config_composes_the_detector(tmp_path: Path) -> None:
         and type(det.feature).__name__ == "ThumbnailFeature"
     )
     assert type(det.fusion).__name__ == "ArithmeticFusion" and type(det.pooling).__name__ == "MeanPooling"
-    assert det.w_opr == 0.05
+    assert det.search["w_opr"] == 0.05
 
 
 def test_batched_encoding_equals_one_by_one(tiny_benchmark) -> None:
@@ -77,7 +70,7 @@ def test_batched_encoding_equals_one_by_one(tiny_benchmark) -> None:
 
 def test_both_settings_and_the_map_cache(tiny_benchmark, tmp_path: Path) -> None:
     det = _detector(tmp_path, n_hypotheses=4)
-    det.prepare(tiny_benchmark, PrepareContext())
+    det.prepare(tiny_benchmark, RunContext(cache_dir=str(tmp_path)))
     assert not det.map_from_cache and len(list((tmp_path / "features").glob("map-*.pt"))) == 1
     qid = sorted(r.id for r in tiny_benchmark.by_role("query"))[0]
     rec = tiny_benchmark.image(qid)
@@ -93,7 +86,7 @@ def test_both_settings_and_the_map_cache(tiny_benchmark, tmp_path: Path) -> None
     # ranks lie in [1, |D| * n]: so does the harmonic LoC
     assert 1 <= float(g.loc.min()) and float(g.loc.max()) <= len(db) * 6
     again = _detector(tmp_path, n_hypotheses=4)
-    again.prepare(tiny_benchmark, PrepareContext())
+    again.prepare(tiny_benchmark, RunContext(cache_dir=str(tmp_path)))
     assert again.map_from_cache and torch.equal(again.database.feats, det.database.feats)
     torch.testing.assert_close(again.predict(_query(tiny_benchmark, qid, gt=False, database=db)).loc, p.loc)
 
@@ -143,7 +136,7 @@ def test_gt_viewpoint_puts_the_highest_loc_on_the_pasted_patch(tmp_path: Path) -
     so the LoC maximum lies there, on the patch; every other pixel has some rank-1 box."""
     bench = load_benchmark(_pasted_benchmark(tmp_path / "b"))
     det = _detector(tmp_path, feature=ThumbnailFeature((12, 18), zero_mean=False, normalize=False))
-    det.prepare(bench, PrepareContext())
+    det.prepare(bench, RunContext(cache_dir=str(tmp_path)))
     loc = det.predict(_query(bench, 100, gt=True)).loc
     peak = loc == loc.max()
     assert float(loc.max()) > float(loc.min())
@@ -159,10 +152,9 @@ def test_add_a_feature_extractor_from_a_temporary_package(tmp_path: Path) -> Non
     (pkg / "__init__.py").write_text("")
     (pkg / "colorhist.py").write_text(
         '''import torch
-from lcdicd_zoo.features import FEATURES, FeatureExtractor
+from lcdicd_zoo.features import FeatureExtractor
 
 
-@FEATURES.register("colorhist")
 class ColorHistogram(FeatureExtractor):
     """Per-channel intensity histogram of each crop (bins per channel), L1-normalised."""
 
@@ -199,22 +191,3 @@ class ColorHistogram(FeatureExtractor):
     assert metrics["config"]["feature"]["_target_"] == "mypkg.colorhist.ColorHistogram"
     assert metrics["methods"]["lcdicd"]["lcd"]["n_queries"] == 12
     assert list((tmp_path / "cache" / "features").glob("map-*.pt"))
-
-
-def test_lightning_predict_runs_the_detector(tiny_benchmark, tmp_path: Path) -> None:
-    """``Trainer.predict`` over a DataLoader of queries gives the same answers as ``predict``."""
-    import lightning as L
-    from torch.utils.data import DataLoader
-
-    det = _detector(tmp_path, n_hypotheses=3)
-    det.prepare(tiny_benchmark, PrepareContext())
-    qids = sorted(r.id for r in tiny_benchmark.by_role("query"))[:3]
-    queries = [_query(tiny_benchmark, q, gt=False) for q in qids]
-    trainer = L.Trainer(accelerator="cpu", devices=1, logger=False, enable_progress_bar=False)
-    batches = trainer.predict(det, DataLoader(queries, batch_size=2, collate_fn=list))
-    preds = [p for batch in batches for p in batch]
-    assert len(preds) == 3
-    for q, p in zip(queries, preds, strict=True):
-        direct = det.predict(q)
-        assert torch.equal(p.hypothesis_ids, direct.hypothesis_ids)
-        torch.testing.assert_close(p.loc, direct.loc)

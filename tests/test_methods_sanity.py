@@ -1,28 +1,15 @@
-"""The registry and the random / oracle detectors."""
+"""The random and oracle detectors."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
 import torch
 
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import load_benchmark
-from lcdicd_zoo.methods import METHODS, OracleDetector, PrepareContext, Query, RandomDetector, list_methods
-from lcdicd_zoo.registry import Registry
-
-
-def test_registry_lists_with_patterns_and_refuses_duplicates() -> None:
-    assert {"random", "oracle"} <= set(list_methods())
-    assert list_methods("ora*") == ["oracle"]
-    r: Registry[type] = Registry("thing")
-    r.register("a")(int)
-    r.register("a")(int)  # the same object again is harmless (module reloads)
-    with pytest.raises(ValueError, match="thing 'a' is already registered"):
-        r.register("a")(float)
-    with pytest.raises(KeyError, match="unknown thing 'b'; registered: a"):
-        r.get("b")
-    assert METHODS.get("random") is RandomDetector
+from lcdicd_zoo.detector import Query
+from lcdicd_zoo.models.sanity.detector import OracleDetector, RandomDetector
 
 
 def _query(bench, qid: int) -> Query:
@@ -44,7 +31,7 @@ def test_oracle_marks_exactly_the_boxes(small_benchmark: Path) -> None:
     v 5..14 (centres 5.5..14.5 in [5.5, 15.5): 10 rows) = 150 px; disjoint -> 230 px."""
     b = load_benchmark(small_benchmark)
     d = OracleDetector()
-    d.prepare(b, PrepareContext())
+    d.prepare(b, RunContext())
     loc = d.predict(_query(b, 20)).loc
     assert loc.shape == (30, 40) and int(loc.sum()) == 230
     assert loc[3, 2] == 1 and loc[2, 2] == 0 and loc[10, 11] == 1 and loc[11, 11] == 0

@@ -9,7 +9,8 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from lcdicd_zoo.proposals import PROPOSALS, FullImageProposals, Grid5Proposals, crop_boxes, list_proposals
+from lcdicd_zoo.configs import fingerprint
+from lcdicd_zoo.proposals import FullImageProposals, Grid5Proposals, crop_boxes
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
@@ -53,13 +54,12 @@ def test_grid5_fractional_thirds_and_full() -> None:
     assert full.num_boxes == 1 and full(320, 240).tolist() == [[0, 0, 320, 240]]
 
 
-def test_registry_lists_and_refuses_duplicates() -> None:
-    assert list_proposals() == ["full", "grid5"]
-    assert list_proposals("grid*") == ["grid5"]
-    assert PROPOSALS.get("grid5") is Grid5Proposals
-    with pytest.raises(ValueError, match="already registered"):
-        PROPOSALS.register("grid5")(FullImageProposals)
-    assert PROPOSALS.get("grid5") is Grid5Proposals
+def test_fingerprint_is_the_config() -> None:
+    """A proposal's cache fingerprint is its ``_target_`` and fields, as the YAML that built it says."""
+    assert fingerprint(Grid5Proposals()) == {"_target_": "lcdicd_zoo.proposals.grid.Grid5Proposals"}
+    assert fingerprint(FullImageProposals()) != fingerprint(Grid5Proposals())
+    with pytest.raises(TypeError, match="not a dataclass instance"):
+        fingerprint(object())
 
 
 @pytest.mark.parametrize(("name", "cls"), [("grid5", Grid5Proposals), ("full", FullImageProposals)])

@@ -7,12 +7,14 @@ defaults:
   - override /data: synthetic_paper
 
 generic_ae:
-  network:
-    input_size: [256, 256]   # paper: every image resized to 256x256 before the AE
+  module:
+    net:
+      input_size: [256, 256] # paper: every image resized to 256x256 before the AE
   max_epochs: 50             # the defaults (20) are sized for the 10-minute CPU budget
 ae_baseline:
   k: 10                      # paper's Table B setting
   variant: generic
-  network:
-    input_size: [128, 128]   # paper: 128x128
+  module:
+    net:
+      input_size: [128, 128] # paper: 128x128
   max_epochs: 50             # the defaults (12) are sized for the 10-minute CPU budget

@@ -4,7 +4,7 @@
 # (k = 10 generic, 128x128), with random and oracle as floor and ceiling; N = 100, 10-px cells,
 # coverage >= 50 % / 25 %, top-X in {5, 10, 15, 20} %.
 #   python -m lcdicd_zoo eval +experiment=paper_table_b
-# Paper-scale data and AE size: add data=synthetic_paper generic_ae.network.input_size=[256,256]
+# Paper-scale data and AE size: add data=synthetic_paper generic_ae.module.net.input_size=[256,256]
 defaults:
   - override /data: synthetic
   - override /proposal: grid5
@@ -28,5 +28,6 @@ method:
 ae_baseline:
   k: 10
   variant: generic
-  network:
-    input_size: [128, 128]
+  module:
+    net:
+      input_size: [128, 128]

@@ -12,6 +12,5 @@ squared: false               # NBNN on squared L2 (Boiman et al.) instead of the
 distance: exact              # exact (torch.cdist, exact ties) | mm (one matmul, faster, rounding error)
 rank_method: count           # count | sort: two exact ways to count strictly closer entries
 batch_images: 16             # map images encoded per forward pass (all their crops at once)
-cache_features: true         # cache the map's features on disk (keyed by benchmark, feature and proposal)
-cache_dir: null              # cache root (null: $LCDICD_ZOO_CACHE or ~/.cache/lcdicd_zoo)
+cache_features: true         # cache the map's features on disk under cache_dir (keyed by benchmark, feature and proposal)
 progress: ${eval.progress}   # progress bar while encoding the map

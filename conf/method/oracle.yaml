@@ -1,2 +1,2 @@
 # Ceiling of every table: LoC = 1 inside the annotated changed boxes, 0 elsewhere (reads the ground truth).
-_target_: lcdicd_zoo.methods.sanity.OracleDetector
+_target_: lcdicd_zoo.models.sanity.detector.OracleDetector

@@ -12,7 +12,10 @@ import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.source import load_from_config
+from lcdicd_zoo.detector import ChangeDetector
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.engine import (
     EvalSettings,
@@ -30,7 +33,6 @@ from lcdicd_zoo.evaluation.reports import (
     table_b,
     timing_table,
 )
-from lcdicd_zoo.methods.base import ChangeDetector, PrepareContext
 from lcdicd_zoo.tables import Table
 
 log = logging.getLogger(__name__)
@@ -118,11 +120,13 @@ def run(cfg: DictConfig) -> dict:
 
     results: list[MethodResult] = []
     for name, det in detectors.items():
-        context = PrepareContext(
+        context = RunContext(
             seed=settings.seed,
             device=str(cfg.eval.device),
             work_dir=out_dir / "artefacts" / name,
             train_missing=bool(cfg.eval.train_missing),
+            trainer=to_plain(cfg.trainer),
+            cache_dir=cfg.cache_dir,
         )
         results.append(
             evaluate_method(

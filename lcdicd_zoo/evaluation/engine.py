@@ -1,6 +1,6 @@
 """Runs change detectors on one benchmark under one protocol: same queries, same databases, same cut.
 
-The engine knows only the :class:`~lcdicd_zoo.methods.base.ChangeDetector` interface. For each method
+The engine knows only the :class:`~lcdicd_zoo.detector.ChangeDetector` interface. For each method
 it prepares the detector once, asks it for every query's LoC map (and hypotheses), validates each
 answer, and feeds the protocol: top-X,Y accuracy (:mod:`.topx`), LCD metrics (:mod:`.lcd_metrics`)
 and pixel AUROC / AP (:mod:`.pixel_metrics`).
@@ -21,15 +21,16 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.datamodule import to_tensor
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Query
 from lcdicd_zoo.evaluation.database import DatabaseSampler
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
 from lcdicd_zoo.evaluation.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
 from lcdicd_zoo.evaluation.locstore import LocStore
 from lcdicd_zoo.evaluation.pixel_metrics import PixelHistogram, PixelMetrics
 from lcdicd_zoo.evaluation.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
-from lcdicd_zoo.methods.base import SETTINGS, ChangeDetector, PrepareContext, Query
 
 log = logging.getLogger(__name__)
 
@@ -106,7 +107,7 @@ def evaluate_method(
     queries: Sequence[int],
     databases: Mapping[int, torch.Tensor],
     settings: EvalSettings,
-    context: PrepareContext,
+    context: RunContext,
     *,
     progress: bool = True,
     spill_dir: Path | None = None,

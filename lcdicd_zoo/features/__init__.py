@@ -1,5 +1,9 @@
-"""Feature extractors: crops -> vectors (contract in :mod:`lcdicd_zoo.features.base`)."""
+"""Feature extractors: crops -> vectors (contract in :mod:`lcdicd_zoo.features.base`).
 
-from lcdicd_zoo.features.base import FEATURES, FeatureExtractor, list_features
+Training-free extractors live here; one that needs a trained model lives with that model
+(``feature=generic_ae`` is :mod:`lcdicd_zoo.models.generic_ae.feature`).
+"""
 
-__all__ = ["FEATURES", "FeatureExtractor", "list_features"]
+from lcdicd_zoo.features.base import FeatureExtractor, file_digest
+
+__all__ = ["FeatureExtractor", "file_digest"]

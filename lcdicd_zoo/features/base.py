@@ -9,8 +9,8 @@ A :class:`FeatureExtractor` is an ``nn.Module`` with
 - ``fingerprint()``: a JSON-able dict of everything its output depends on (config, weights file
   hash), which keys the on-disk cache of the map's features.
 
-Register a new one with ``@FEATURES.register("name")`` and point a ``conf/feature/<name>.yaml`` at it
-with ``_target_`` (README, "Add a feature extractor").
+A new extractor is a subclass plus a ``conf/feature/<name>.yaml`` whose ``_target_`` points at it;
+its name is the file's name (README, "Add a feature extractor"; docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -22,16 +22,8 @@ from typing import Any
 import torch
 from torch import nn
 
-from lcdicd_zoo.registry import Registry
-
-FEATURES: Registry[type] = Registry("feature")
-
-
-def list_features(pattern: str = "*") -> list[str]:
-    import lcdicd_zoo.features.generic_ae  # noqa: F401 - registers the built-in extractors
-    import lcdicd_zoo.features.thumbnail  # noqa: F401
-
-    return FEATURES.names(pattern)
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.format_v1 import Benchmark
 
 
 def file_digest(path: Path) -> str:
@@ -42,7 +34,7 @@ class FeatureExtractor(nn.Module):
     input_size: tuple[int, int]
     dim: int
 
-    def prepare(self, bench: Any, context: Any) -> None:  # noqa: B027 - optional hook
+    def prepare(self, bench: Benchmark, context: RunContext) -> None:  # noqa: B027 - optional hook
         """Load or train what ``forward`` needs (called once per benchmark)."""
 
     def fingerprint(self) -> dict[str, Any]:

@@ -8,10 +8,9 @@ from typing import Any
 import torch
 import torch.nn.functional as F
 
-from lcdicd_zoo.features.base import FEATURES, FeatureExtractor
+from lcdicd_zoo.features.base import FeatureExtractor
 
 
-@FEATURES.register("thumbnail")
 class ThumbnailFeature(FeatureExtractor):
     """Crops arrive at ``size`` (h, w); the feature is the flattened RGB (or grey) pixels.
 

@@ -8,11 +8,8 @@ from lcdicd_zoo.fusion.rank_fusion import (
     box_space_sum,
     harmonic_fusion,
 )
-from lcdicd_zoo.fusion.registry import FUSIONS, POOLINGS, list_fusions, list_poolings
 
 __all__ = [
-    "FUSIONS",
-    "POOLINGS",
     "ArithmeticFusion",
     "HarmonicFusion",
     "MeanPooling",
@@ -20,6 +17,4 @@ __all__ = [
     "arithmetic_fusion",
     "box_space_sum",
     "harmonic_fusion",
-    "list_fusions",
-    "list_poolings",
 ]

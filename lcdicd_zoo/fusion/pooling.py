@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from torch import Tensor
+from dataclasses import dataclass
 
-from lcdicd_zoo.fusion.registry import POOLINGS
+from torch import Tensor
 
 
 def _check(loc: Tensor) -> Tensor:
@@ -13,27 +13,17 @@ def _check(loc: Tensor) -> Tensor:
     return loc
 
 
-@POOLINGS.register("min")
+@dataclass(frozen=True)
 class MinPooling:
     """The paper's minimum: a wrong hypothesis raises LoC everywhere, so each pixel keeps its lowest."""
-
-    name = "min"
 
     def __call__(self, loc: Tensor) -> Tensor:
         return _check(loc).amin(dim=0)
 
-    def __repr__(self) -> str:
-        return "MinPooling()"
 
-
-@POOLINGS.register("mean")
+@dataclass(frozen=True)
 class MeanPooling:
     """The mean over hypotheses (an ablation: wrong hypotheses are not filtered out)."""
 
-    name = "mean"
-
     def __call__(self, loc: Tensor) -> Tensor:
         return _check(loc).mean(dim=0)
-
-    def __repr__(self) -> str:
-        return "MeanPooling()"

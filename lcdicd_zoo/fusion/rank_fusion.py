@@ -17,6 +17,7 @@ Pixels covered by no box get ``worst_rank`` (the caller passes the rank-list len
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
 
@@ -24,7 +25,6 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.data.boxes import box_pixel_ranges
-from lcdicd_zoo.fusion.registry import FUSIONS
 
 
 class BoxGrid(NamedTuple):
@@ -129,29 +129,19 @@ def arithmetic_fusion(boxes: Tensor, ranks: Tensor, height: int, width: int, wor
     return _fuse(boxes, ranks, height, width, worst_rank, harmonic=False)
 
 
-@FUSIONS.register("harmonic")
+@dataclass(frozen=True)
 class HarmonicFusion:
     """The paper's rule (eq. 1): the harmonic mean of the ranks of the boxes covering each pixel."""
-
-    name = "harmonic"
 
     def __call__(self, boxes: Tensor, ranks: Tensor, height: int, width: int, *, worst_rank: float) -> Tensor:
         """(n, 4) XYXY query boxes, (Y, n) ranks -> (Y, H, W) LoC, higher = more likely changed."""
         return harmonic_fusion(boxes, ranks, height, width, worst_rank)
 
-    def __repr__(self) -> str:
-        return "HarmonicFusion()"
 
-
-@FUSIONS.register("arithmetic")
+@dataclass(frozen=True)
 class ArithmeticFusion:
     """The arithmetic mean of the covering ranks (an ablation: one bad rank weighs more than in eq. 1)."""
-
-    name = "arithmetic"
 
     def __call__(self, boxes: Tensor, ranks: Tensor, height: int, width: int, *, worst_rank: float) -> Tensor:
         """(n, 4) XYXY query boxes, (Y, n) ranks -> (Y, H, W) LoC, higher = more likely changed."""
         return arithmetic_fusion(boxes, ranks, height, width, worst_rank)
-
-    def __repr__(self) -> str:
-        return "ArithmeticFusion()"

@@ -7,11 +7,12 @@ always the full image and ``n == num_boxes`` fixed, so every image of one size h
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import ClassVar
+
 import torch
 from torch import Tensor
 from torchvision.ops import roi_align
-
-from lcdicd_zoo.proposals.registry import PROPOSALS
 
 
 def _boxes(rows: list[list[float]]) -> Tensor:
@@ -19,13 +20,12 @@ def _boxes(rows: list[list[float]]) -> Tensor:
     return torch.tensor(rows, dtype=torch.float64).to(torch.get_default_dtype())
 
 
-@PROPOSALS.register("grid5")
+@dataclass(frozen=True)
 class Grid5Proposals:
     """The full image plus five 2/3-size boxes (paper §3.1): centre, top-left, top-right, bottom-left,
     bottom-right, in that order — six OPRs ("a size-six BoLF")."""
 
-    name = "grid5"
-    num_boxes = 6
+    num_boxes: ClassVar[int] = 6
 
     def __call__(self, width: int, height: int) -> Tensor:
         w, h = float(width), float(height)
@@ -40,22 +40,15 @@ class Grid5Proposals:
             ]
         )
 
-    def __repr__(self) -> str:
-        return "Grid5Proposals()"
 
-
-@PROPOSALS.register("full")
+@dataclass(frozen=True)
 class FullImageProposals:
     """The full image only: the no-parts ablation (ICD then gives one LoC value per image)."""
 
-    name = "full"
-    num_boxes = 1
+    num_boxes: ClassVar[int] = 1
 
     def __call__(self, width: int, height: int) -> Tensor:
         return _boxes([[0.0, 0.0, float(width), float(height)]])
-
-    def __repr__(self) -> str:
-        return "FullImageProposals()"
 
 
 def crop_boxes(images: Tensor, boxes: Tensor, out_size: tuple[int, int]) -> Tensor:

@@ -76,12 +76,53 @@ def _distances(query_feats: Tensor, database: FeatureDatabase, squared: bool, me
     return part_distances(query_feats, database.feats, database.valid, squared, method, norms)
 
 
+class LCDSearch(NamedTuple):
+    """The LCD step's result, kept for the ICD step: the one distance matrix and the hypotheses."""
+
+    dist: Tensor  # (n_q, M, n) part distances to every database entry
+    rows: Tensor  # (Y,) database rows of the hypotheses, best first
+    hypothesis_ids: Tensor  # (Y,) long map image ids
+    hypothesis_scores: Tensor  # (Y,) float NBNN distances, lower = more similar
+
+
 class LCDICDResult(NamedTuple):
     """Hypotheses best first and the part ranks of each (a plain tuple for unpacking)."""
 
     hypothesis_ids: Tensor  # (Y,) long map image ids
     hypothesis_scores: Tensor  # (Y,) float NBNN distances, lower = more similar
     ranks: Tensor  # (Y, n_q) int64, r[h, j] = min_k r_hjk, 1-based, in [1, database.num_entries]
+
+
+def lcd_search(
+    query_feats: Tensor,
+    database: FeatureDatabase,
+    n_hypotheses: int = 10,
+    *,
+    hypothesis_ids: Tensor | list[int] | None = None,
+    w_full: float = 1.0,
+    w_opr: float = 1.0 / 20,
+    squared: bool = False,
+    distance: str = "exact",
+) -> LCDSearch:
+    """LCD: the one distance matrix, then the ``n_hypotheses`` NBNN-best map images, best first.
+
+    ``hypothesis_ids`` given (e.g. the GT reference alone, the GT-viewpoint setting): those images
+    in the order given, with their NBNN scores, instead of a search. Ties in the NBNN score keep
+    database order (``distance``: see :data:`~lcdicd_zoo.retrieval.nbnn.DISTANCE_METHODS`).
+    """
+    if hypothesis_ids is None:
+        dist = _distances(query_feats, database, squared, distance)
+        rows, scores = top_hypotheses(nbnn_scores(dist, w_full, w_opr), n_hypotheses)
+    else:
+        rows = database.rows_of(hypothesis_ids)
+        dist = _distances(query_feats, database, squared, distance)
+        scores = nbnn_scores(dist[:, rows], w_full, w_opr)
+    return LCDSearch(dist, rows, database.ids[rows], scores)
+
+
+def icd_ranks(search: LCDSearch, rank_method: str = "count") -> Tensor:
+    """ICD on top of LCD: ``(Y, n_q)`` part ranks of the hypotheses, counted on LCD's distances."""
+    return part_ranks(search.dist, search.rows, method=rank_method)
 
 
 def lcd_icd_scores(
@@ -96,12 +137,12 @@ def lcd_icd_scores(
 ) -> LCDICDResult:
     """Simultaneous LCD-ICD search: the ``n_hypotheses`` NBNN-best map images and their part ranks.
 
-    ``query_feats`` (n_q, D), row 0 the full image. One distance matrix serves both (``distance``: see
-    :data:`~lcdicd_zoo.retrieval.nbnn.DISTANCE_METHODS`); ties in the NBNN score keep database order.
+    ``query_feats`` (n_q, D), row 0 the full image; one distance matrix serves both steps.
     """
-    dist = _distances(query_feats, database, squared, distance)
-    rows, scores = top_hypotheses(nbnn_scores(dist, w_full, w_opr), n_hypotheses)
-    return LCDICDResult(database.ids[rows], scores, part_ranks(dist, rows, method=rank_method))
+    found = lcd_search(
+        query_feats, database, n_hypotheses, w_full=w_full, w_opr=w_opr, squared=squared, distance=distance
+    )
+    return LCDICDResult(found.hypothesis_ids, found.hypothesis_scores, icd_ranks(found, rank_method))
 
 
 def lcd_icd_scores_for(
@@ -116,7 +157,13 @@ def lcd_icd_scores_for(
 ) -> LCDICDResult:
     """Given hypotheses (e.g. the GT reference alone, the GT-viewpoint setting): their NBNN scores and
     part ranks, in the order given, against the whole database (one distance matrix)."""
-    rows = database.rows_of(hypothesis_ids)
-    dist = _distances(query_feats, database, squared, distance)
-    scores = nbnn_scores(dist[:, rows], w_full, w_opr)
-    return LCDICDResult(database.ids[rows], scores, part_ranks(dist, rows, method=rank_method))
+    found = lcd_search(
+        query_feats,
+        database,
+        hypothesis_ids=hypothesis_ids,
+        w_full=w_full,
+        w_opr=w_opr,
+        squared=squared,
+        distance=distance,
+    )
+    return LCDICDResult(found.hypothesis_ids, found.hypothesis_scores, icd_ranks(found, rank_method))

@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
@@ -44,3 +45,11 @@ class ClusteredAutoencoders(nn.Module):
     def forward(self, x: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
         """(B, h, w) reconstruction error: L2 norm over channels of ``x - AE_index(x)``."""
         return torch.linalg.vector_norm(x - self.reconstruct(x, index), dim=1)
+
+    @torch.no_grad()
+    def loc(self, image: torch.Tensor, index: int) -> torch.Tensor:
+        """(3, H, W) query in [0, 1] -> (H, W) LoC: the error at the AE size, resized back bilinearly."""
+        h, w = image.shape[-2:]
+        small = F.interpolate(image[None], size=self.input_size, mode="area")
+        err = self(small, torch.tensor([index], device=small.device))  # (1, h', w')
+        return F.interpolate(err[None], size=(h, w), mode="bilinear", align_corners=False)[0, 0]

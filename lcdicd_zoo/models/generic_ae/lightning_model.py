@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -14,41 +14,31 @@ import torch.nn.functional as F
 from lcdicd_zoo.data.format_v1 import write_image
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 
-OPTIMIZERS = ("adam", "adamw", "sgd")
-SCHEDULERS = ("none", "cosine")
-
 
 class GenericAE(L.LightningModule):
-    """Trains a :class:`ConvAutoencoder` on batches of ``{"image": (B, 3, H, W)}`` in [0, 1].
+    """Trains ``net`` on batches of ``{"image": (B, 3, H, W)}`` in [0, 1] with an MSE loss.
 
+    ``optimizer`` is called with the network's parameters (a ``_partial_`` config, e.g. of
+    ``torch.optim.Adam``); ``scheduler`` (optional) with ``optimizer=`` and stepped once per epoch.
     ``preview_dir``: where ``recon_epoch<NNN>.png`` (top row inputs, bottom row reconstructions of
     the first validation batch) is written after each validation epoch; None writes nothing.
     """
 
     def __init__(
         self,
-        network: dict[str, Any] | None = None,
-        optimizer: str = "adam",
-        lr: float = 1e-3,
-        weight_decay: float = 0.0,
-        scheduler: str = "none",
+        net: ConvAutoencoder,
+        optimizer: Callable[..., torch.optim.Optimizer],
+        scheduler: Callable[..., torch.optim.lr_scheduler.LRScheduler] | None = None,
         n_previews: int = 8,
         preview_dir: str | None = None,
     ) -> None:
         super().__init__()
-        if optimizer not in OPTIMIZERS:
-            raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
-        if scheduler not in SCHEDULERS:
-            raise ValueError(f"scheduler must be one of {SCHEDULERS}, got {scheduler!r}")
-        self.save_hyperparameters()
-        self.net = ConvAutoencoder(**(network or {}))
+        self.save_hyperparameters(logger=False, ignore=["net"])
+        self.net = net
         self._preview_batch: torch.Tensor | None = None
 
     def forward(self, x: torch.Tensor):
         return self.net(x)
-
-    def encode(self, x: torch.Tensor, normalize: bool = False) -> torch.Tensor:
-        return self.net.encode(x, normalize=normalize)
 
     def _loss(self, batch: dict[str, Any]) -> tuple[torch.Tensor, torch.Tensor]:
         x = batch["image"]
@@ -87,21 +77,10 @@ class GenericAE(L.LightningModule):
         self._preview_batch = None
 
     def configure_optimizers(self):
-        h = self.hparams
-        params = self.net.parameters()
-        if h.optimizer == "adam":
-            opt = torch.optim.Adam(params, lr=h.lr, weight_decay=h.weight_decay)
-        elif h.optimizer == "adamw":
-            opt = torch.optim.AdamW(params, lr=h.lr, weight_decay=h.weight_decay)
-        else:
-            opt = torch.optim.SGD(params, lr=h.lr, momentum=0.9, weight_decay=h.weight_decay)
-        if h.scheduler == "cosine":
-            max_epochs = max(1, int(self.trainer.max_epochs or 1))
-            return {
-                "optimizer": opt,
-                "lr_scheduler": torch.optim.lr_scheduler.CosineAnnealingLR(opt, max_epochs),
-            }
-        return opt
+        opt = self.hparams.optimizer(params=self.net.parameters())
+        if self.hparams.scheduler is None:
+            return opt
+        return {"optimizer": opt, "lr_scheduler": self.hparams.scheduler(optimizer=opt)}
 
 
 def preview_grid(images: torch.Tensor, rows: int) -> np.ndarray:
@@ -110,32 +89,3 @@ def preview_grid(images: torch.Tensor, rows: int) -> np.ndarray:
     cols = n // rows
     grid = images[: rows * cols].clamp(0, 1).reshape(rows, cols, 3, h, w).permute(0, 3, 1, 4, 2)
     return (grid.reshape(rows * h, cols * w, 3).numpy() * 255).round().astype(np.uint8)
-
-
-def export_weights(
-    net: ConvAutoencoder, network: dict[str, Any], path: Path, extra: dict | None = None
-) -> Path:
-    """Save the plain network (state dict + constructor args); loads with ``weights_only=True``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    payload = {"network": _plain(network), "state_dict": net.state_dict(), "extra": _plain(extra or {})}
-    torch.save(payload, path)
-    return path
-
-
-def load_network(path: Path, map_location: str = "cpu") -> ConvAutoencoder:
-    """The :class:`ConvAutoencoder` saved by :func:`export_weights` (weights_only: no code is unpickled)."""
-    if not Path(path).is_file():
-        raise FileNotFoundError(f"{path}: no trained weights there")
-    payload = torch.load(path, map_location=map_location, weights_only=True)
-    net = ConvAutoencoder(**payload["network"])
-    net.load_state_dict(payload["state_dict"])
-    return net.eval()
-
-
-def _plain(value: Any) -> Any:
-    """Lists/tuples/dicts of primitives only, so the payload stays weights_only-loadable."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, Sequence) and not isinstance(value, str):
-        return [_plain(v) for v in value]
-    return value

@@ -45,6 +45,14 @@ class ConvAutoencoder(nn.Module):
         input_size: Sequence[int] = (256, 256),
     ) -> None:
         super().__init__()
+        #: the constructor's arguments, stored with exported weights so they load without this config
+        self.init_args = {
+            "in_channels": int(in_channels),
+            "channels": [int(c) for c in channels],
+            "kernel_size": int(kernel_size),
+            "norm": str(norm),
+            "input_size": [int(s) for s in input_size],
+        }
         if kernel_size % 2 != 1:
             raise ValueError(f"kernel_size must be odd (symmetric padding), got {kernel_size}")
         self.in_channels, self.channels = in_channels, tuple(int(c) for c in channels)
@@ -72,6 +80,12 @@ class ConvAutoencoder(nn.Module):
             prev = c
         self.decoder = nn.Sequential(*dec)
 
+    @staticmethod
+    def feature_dim_for(channels: Sequence[int], input_size: Sequence[int]) -> int:
+        """The flattened bottleneck's length for these settings, without building the network."""
+        factor = 2 ** len(channels)
+        return int(channels[-1]) * (int(input_size[0]) // factor) * (int(input_size[1]) // factor)
+
     @property
     def bottleneck_shape(self) -> tuple[int, int, int]:
         factor = 2 ** len(self.channels)
@@ -79,8 +93,7 @@ class ConvAutoencoder(nn.Module):
 
     @property
     def feature_dim(self) -> int:
-        c, h, w = self.bottleneck_shape
-        return c * h * w
+        return self.feature_dim_for(self.channels, self.input_size)
 
     def _check(self, x: torch.Tensor) -> None:
         if x.dim() != 4 or x.shape[1] != self.in_channels or tuple(x.shape[-2:]) != self.input_size:

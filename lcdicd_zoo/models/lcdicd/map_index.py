@@ -2,7 +2,8 @@
 
 Cache file: ``<cache>/features/<key>.pt`` with ``ids`` (M,) and ``feats`` (M, n, D) float32, where the
 key hashes the benchmark's content, the extractor's fingerprint (config and weights) and the
-proposal method, so a second ``eval`` does not re-encode the map and any change re-encodes it.
+proposal method's config (:func:`lcdicd_zoo.configs.fingerprint`), so a second ``eval`` does not
+re-encode the map and any change re-encodes it.
 """
 
 from __future__ import annotations
@@ -15,12 +16,13 @@ from pathlib import Path
 import torch
 from tqdm.auto import tqdm
 
+from lcdicd_zoo.configs import fingerprint
 from lcdicd_zoo.data.datamodule import to_tensor
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.features.base import FeatureExtractor
-from lcdicd_zoo.models.artefacts import benchmark_fingerprint, config_key, models_dir
 from lcdicd_zoo.proposals.grid import crop_boxes
 from lcdicd_zoo.retrieval.database import FeatureDatabase
+from lcdicd_zoo.training.cache import benchmark_fingerprint, cache_root, config_key
 
 log = logging.getLogger(__name__)
 
@@ -80,10 +82,10 @@ def map_cache_path(
         {
             "benchmark": benchmark_fingerprint(bench),
             "feature": extractor.fingerprint(),
-            "proposal": repr(proposal),
+            "proposal": fingerprint(proposal),
         }
     )
-    return models_dir(cache_dir).parent / "features" / f"map-{key}.pt"
+    return cache_root(cache_dir) / "features" / f"map-{key}.pt"
 
 
 def map_database(

@@ -6,17 +6,14 @@ import zlib
 
 import torch
 
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.boxes import box_mask
 from lcdicd_zoo.data.format_v1 import Benchmark
-from lcdicd_zoo.methods.base import ChangeDetector, Prediction, PrepareContext, Query
-from lcdicd_zoo.methods.registry import METHODS
+from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 
 
-@METHODS.register("random")
 class RandomDetector(ChangeDetector):
     """LoC = i.i.d. uniform noise, seeded per (seed, query id) so results do not depend on query order."""
-
-    name = "random"
 
     def __init__(self, seed: int = 0) -> None:
         self.seed = seed
@@ -27,16 +24,13 @@ class RandomDetector(ChangeDetector):
         return Prediction(loc=torch.rand((h, w), generator=gen))
 
 
-@METHODS.register("oracle")
 class OracleDetector(ChangeDetector):
     """LoC = 1 inside the query's annotated changed boxes, 0 elsewhere (reads the ground truth).
 
     Pixels inside a box follow the protocol's rule (:mod:`lcdicd_zoo.data.boxes`).
     """
 
-    name = "oracle"
-
-    def prepare(self, bench: Benchmark, context: PrepareContext) -> None:
+    def prepare(self, bench: Benchmark, context: RunContext) -> None:
         self.bench = bench
 
     def predict(self, query: Query) -> Prediction:

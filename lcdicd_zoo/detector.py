@@ -1,4 +1,4 @@
-"""The one interface every change detector answers (DESIGN.md §2).
+"""The one interface every change detector answers (docs/architecture.md, "The detector interface").
 
 A detector is prepared once on a benchmark's map, then asked per query for a likelihood-of-change
 (LoC) map of the query's native size (float, higher = more likely changed) and, where it retrieves,
@@ -13,23 +13,13 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import torch
 
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord
 
 SETTINGS = ("gt_viewpoint", "simultaneous")
-
-
-@dataclass
-class PrepareContext:
-    """What ``prepare`` may use besides the benchmark: a seed, a device, a folder for artefacts."""
-
-    seed: int = 0
-    device: str = "cpu"
-    work_dir: Path | None = None
-    train_missing: bool = True  # train missing artefacts (later methods) instead of failing
 
 
 @dataclass
@@ -53,14 +43,12 @@ class Prediction:
 
 
 class ChangeDetector(ABC):
-    """Base class of every method in the zoo."""
+    """Base class of every method in the zoo; its name is the name of its ``conf/method/`` file."""
 
-    #: registry name, set by ``@METHODS.register``-decorated subclasses via ``name=``
-    name: str = ""
     #: whether ``predict`` returns viewpoint hypotheses (then LCD metrics are reported)
     retrieves: bool = False
 
-    def prepare(self, bench: Benchmark, context: PrepareContext) -> None:  # noqa: B027 - optional hook
+    def prepare(self, bench: Benchmark, context: RunContext) -> None:  # noqa: B027 - optional hook
         """Called once before any query (index the map, load or train artefacts)."""
 
     @abstractmethod

@@ -1,25 +1,23 @@
-"""Where trained models live: ``<cache>/models/<kind>/<key>/``, keyed by a hash of what made them.
+"""Where trained models live: ``<cache>/models/<model>/<key>/``, keyed by a hash of what made them.
 
 The key covers the benchmark's content (sha256 of its ``annotations.json``, which for a synthetic
-benchmark includes the generator's config hash), the model's training config and the seed, so
-``eval`` finds the model ``train`` made for the same benchmark and config, and retrains nothing else.
+benchmark includes the generator's config hash), the model's config, the Trainer settings that change
+weights and the seed, so ``eval`` finds the model ``train`` made for the same benchmark and config,
+and retrains nothing else. A folder holds a complete model exactly when it has a ``manifest.json``.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import logging
 import shutil
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from lcdicd_zoo.data.format_v1 import ANNOTATIONS_FILE, Benchmark
 from lcdicd_zoo.data.source import default_cache_dir
-from lcdicd_zoo.errors import UserError
-
-log = logging.getLogger(__name__)
 
 MANIFEST = "manifest.json"
 
@@ -33,12 +31,21 @@ def config_key(payload: Mapping[str, Any]) -> str:
     return hashlib.sha256(canonical.encode()).hexdigest()[:16]
 
 
-def models_dir(cache_dir: str | Path | None = None) -> Path:
-    return (Path(cache_dir).expanduser() if cache_dir else default_cache_dir()) / "models"
+def cache_root(cache_dir: str | Path | None = None) -> Path:
+    """The cache root: ``cache_dir`` if given, else ``$LCDICD_ZOO_CACHE`` or ``~/.cache/lcdicd_zoo``."""
+    return Path(cache_dir).expanduser() if cache_dir else default_cache_dir()
 
 
-def artefact_dir(kind: str, payload: Mapping[str, Any], cache_dir: str | Path | None = None) -> Path:
-    return models_dir(cache_dir) / kind / config_key(payload)
+@dataclass(frozen=True)
+class CacheEntry:
+    """One model's cache folder and the payload its key hashes."""
+
+    folder: Path
+    payload: dict[str, Any]
+
+    @property
+    def key(self) -> str:
+        return self.folder.name
 
 
 def read_manifest(folder: Path) -> dict[str, Any] | None:
@@ -60,25 +67,6 @@ def publish(tmp: Path, folder: Path, manifest: Mapping[str, Any], run_dir: Path)
     write_manifest(tmp, manifest)
     shutil.rmtree(folder, ignore_errors=True)
     tmp.rename(folder)
+    run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "exported_to.txt").write_text(f"{folder}\n", encoding="utf-8")
     return folder
-
-
-def find_or_train(
-    what: str, folder: Path, train: Callable[[], Path | None], *, train_missing: bool, command: str
-) -> Path:
-    """The cache entry ``folder`` if complete; else train it now (logged), or fail naming ``command``."""
-    if read_manifest(folder) is not None:
-        return folder
-    if not train_missing:
-        raise UserError(
-            f"no {what} trained for this benchmark and config (looked in {folder}); run `{command}` with "
-            "the same data and model overrides, or allow eval.train_missing=true"
-        )
-    log.info(
-        "%s: not trained for this benchmark and config yet; training it now (cached in %s)", what, folder
-    )
-    out = train()
-    if out is None:
-        raise UserError(f"{what}: trainer.fast_dev_run=true trains no usable model; eval needs a real one")
-    return out

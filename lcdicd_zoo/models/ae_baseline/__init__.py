@@ -1,0 +1,1 @@
+"""The paper's baseline: k-means over the map, one autoencoder per cluster, LoC = reconstruction error."""

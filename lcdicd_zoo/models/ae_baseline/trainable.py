@@ -1,0 +1,195 @@
+"""The AE baseline as the model cache trains it: k-means over the map's references, one AE per cluster.
+
+A cluster with fewer images than ``batch_size`` trains on one smaller batch per epoch (every image is
+seen once per epoch); the number of optimiser steps per epoch is ceil(n / batch_size).
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+import numpy as np
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+from torch.utils.data import DataLoader
+from tqdm.auto import tqdm
+
+from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.datamodule import ImageDataset, collate_samples
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.errors import ConfigError, UserError
+from lcdicd_zoo.models.ae_baseline.clustering import DESCRIPTORS, describe, fit_kmeans, session_groups
+from lcdicd_zoo.models.ae_baseline.torch_model import ClusteredAutoencoders
+from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
+from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
+from lcdicd_zoo.models.generic_ae.trainable import GenericAETrainable
+from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
+from lcdicd_zoo.training import cache_entry, find_or_fit, fit
+from lcdicd_zoo.training.cache import read_manifest
+
+log = logging.getLogger(__name__)
+
+
+class AEBaselineTrainable:
+    """``conf/model/ae_baseline.yaml``: the clustering, each cluster AE's module config and budget.
+
+    ``module`` (a :class:`GenericAE` config) is built fresh for every cluster; ``generic_ae`` (the
+    generic AE's model config) is built only for ``descriptor.kind=generic_ae``. Both stay configs
+    (``_recursive_: false``). The cache key is every setting here but ``num_workers``,
+    ``inner_progress`` and ``checkpoint``, plus the generic AE's own key when it describes the images.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        k: int,
+        variant: str,
+        descriptor: DictConfig,
+        kmeans: DictConfig,
+        module: DictConfig,
+        max_epochs: int,
+        batch_size: int,
+        generic_ae: DictConfig | None = None,
+        num_workers: int = 0,
+        inner_progress: bool = False,
+        checkpoint: str | None = None,
+    ) -> None:
+        self.name, self.k, self.variant = name, int(k), str(variant)
+        self.descriptor, self.kmeans = to_plain(descriptor), to_plain(kmeans)
+        if self.descriptor["kind"] not in DESCRIPTORS:
+            raise ConfigError(
+                f"{name}.descriptor.kind must be one of {DESCRIPTORS}, got {self.descriptor['kind']!r}"
+            )
+        self.module, self.generic_ae_cfg = module, generic_ae
+        self.max_epochs, self.batch_size = int(max_epochs), int(batch_size)
+        self.num_workers, self.inner_progress, self.checkpoint = (
+            int(num_workers),
+            bool(inner_progress),
+            checkpoint,
+        )
+        self.input_size = tuple(int(s) for s in module["net"]["input_size"])
+
+    # ------------------------------------------------------------------ the descriptor's generic AE
+    def descriptor_model(self) -> GenericAETrainable | None:
+        if self.descriptor["kind"] != "generic_ae":
+            return None
+        if self.generic_ae_cfg is None:
+            raise ConfigError(
+                f"{self.name}.descriptor.kind=generic_ae needs {self.name}.generic_ae (a model config)"
+            )
+        return instantiate(self.generic_ae_cfg)
+
+    def descriptor_net(self, bench: Benchmark, context: RunContext) -> ConvAutoencoder | None:
+        """The generic AE that describes images for k-means (found or trained), or None (thumbnails)."""
+        model = self.descriptor_model()
+        return model.load(find_or_fit(model, bench, context)) if model is not None else None
+
+    # ------------------------------------------------------------------ Trainable
+    def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
+        desc = self.descriptor_model()
+        return {
+            "k": self.k,
+            "variant": self.variant,
+            "descriptor": self.descriptor,
+            "descriptor_model": cache_entry(desc, bench, context).key
+            if desc is not None and not desc.checkpoint
+            else (str(desc.checkpoint) if desc is not None else None),
+            "kmeans": self.kmeans,
+            "module": to_plain(self.module),
+            "max_epochs": self.max_epochs,
+            "batch_size": self.batch_size,
+        }
+
+    def fit(self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path) -> dict[str, Any] | None:
+        net = self.descriptor_net(bench, context)  # may train the generic AE first (seeding itself)
+        L.seed_everything(context.seed, workers=True)
+        groups = session_groups(bench, self.variant)
+        if not groups:
+            raise UserError(f"{bench.root}: the benchmark has no map images to train the AE baseline on")
+        manifest_groups, jobs, offset = [], [], 0
+        for name, ids in groups.items():
+            desc = describe(
+                [bench.load_image(i) for i in ids], self.descriptor["kind"], self.descriptor["size"], net
+            )
+            labels, centroids = fit_kmeans(
+                desc,
+                self.k,
+                context.seed,
+                int(self.kmeans["n_init"]),
+                int(self.kmeans["max_iter"]),
+                what=f"map ({name})",
+            )
+            manifest_groups.append(
+                {
+                    "name": name,
+                    "offset": offset,
+                    "centroids": centroids.tolist(),
+                    "members": {str(i): int(c) for i, c in zip(ids, labels, strict=True)},
+                    "sizes": [int((labels == c).sum()) for c in range(self.k)],
+                    "weights": [f"clusters/{name}_{c:02d}.pt" for c in range(self.k)],
+                }
+            )
+            jobs += [
+                (name, offset + c, c, [i for i, lab in zip(ids, labels, strict=True) if lab == c])
+                for c in range(self.k)
+            ]
+            offset += self.k
+        fast = bool(context.trainer.get("fast_dev_run"))
+        total_fit, exporting = 0.0, True
+        for name, ae_index, c, ids in tqdm(jobs, desc=f"{self.name}: {len(jobs)} cluster AEs", unit="AE"):
+            L.seed_everything(context.seed + ae_index, workers=True)  # each AE its own seed: order-free
+            loader = DataLoader(
+                ImageDataset(bench, [bench.image(i) for i in ids], self.input_size),
+                batch_size=self.batch_size,
+                shuffle=True,
+                collate_fn=collate_samples,
+                num_workers=self.num_workers,
+            )
+            module: GenericAE = instantiate(self.module)
+            trainer, seconds = fit(
+                module, loader, None, context.trainer, run_dir / "clusters" / f"{name}_{c:02d}",
+                self.max_epochs, progress=self.inner_progress,
+            )  # fmt: skip
+            total_fit += seconds
+            exporting = not fast and trainer.is_global_zero
+            if exporting:
+                export_weights(
+                    module.net.cpu(),
+                    out / "clusters" / f"{name}_{c:02d}.pt",
+                    extra={"group": name, "cluster": c, "n_images": len(ids)},
+                )
+        if not exporting:
+            return None
+        log.info("%s: %d AEs trained in %.1f s", self.name, len(jobs), total_fit)
+        return {
+            "descriptor": self.descriptor,
+            "variant": self.variant,
+            "k": self.k,
+            "groups": manifest_groups,
+            "fit_seconds": total_fit,
+        }
+
+
+class ClusteredAEs:
+    """An exported AE baseline loaded for prediction: the k (per group) AEs and their clustering."""
+
+    def __init__(self, folder: Path, map_location: str = "cpu") -> None:
+        manifest = read_manifest(folder)
+        if manifest is None:
+            raise FileNotFoundError(f"{folder}: no manifest.json (not an exported ae_baseline)")
+        self.folder, self.manifest = folder, manifest
+        groups = sorted(manifest["groups"], key=lambda g: g["offset"])
+        nets = [load_network(folder / w, map_location) for g in groups for w in g["weights"]]
+        self.net = ClusteredAutoencoders(nets).eval()
+        #: map image id -> AE index over every group (a map image is in exactly one group)
+        self.ae_of_image = {
+            int(image_id): g["offset"] + int(cluster)
+            for g in groups
+            for image_id, cluster in g["members"].items()
+        }
+        #: (total AEs, D) every group's centroids in AE-index order, for nearest-centroid selection
+        self.centroids = np.concatenate([np.asarray(g["centroids"], dtype=np.float32) for g in groups])

@@ -1,0 +1,1 @@
+"""The paper's generic autoencoder: network, training, cache recipe, ``generic_ae`` feature."""

@@ -1,0 +1,98 @@
+"""The generic AE as the model cache trains it: the ``train`` images, a seeded hold-out, one fit."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.datamodule import BenchmarkDataModule
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
+from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
+from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
+from lcdicd_zoo.training import fit
+from lcdicd_zoo.training.cache import read_manifest
+
+log = logging.getLogger(__name__)
+
+WEIGHTS = "model.pt"
+
+
+class GenericAETrainable:
+    """``conf/model/generic_ae.yaml``: a :class:`GenericAE` module config and its training budget.
+
+    ``module`` stays a config (``_recursive_: false``) so every fit builds a fresh, seeded network.
+    The key of the cache entry is the module config, ``max_epochs``, ``batch_size`` and
+    ``val_fraction``; ``num_workers`` does not change the weights (seeded workers) and is not in it.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        module: DictConfig,
+        max_epochs: int,
+        batch_size: int,
+        val_fraction: float,
+        num_workers: int = 0,
+        checkpoint: str | None = None,
+    ) -> None:
+        self.name, self.module = name, module
+        self.max_epochs, self.batch_size = int(max_epochs), int(batch_size)
+        self.val_fraction, self.num_workers = float(val_fraction), int(num_workers)
+        self.checkpoint = checkpoint
+        net = module["net"]
+        self.input_size = (int(net["input_size"][0]), int(net["input_size"][1]))
+        self.feature_dim = ConvAutoencoder.feature_dim_for(net["channels"], self.input_size)
+
+    def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
+        return {
+            "module": to_plain(self.module),
+            "max_epochs": self.max_epochs,
+            "batch_size": self.batch_size,
+            "val_fraction": self.val_fraction,
+        }
+
+    def build_module(self, preview_dir: Path | None = None) -> GenericAE:
+        return instantiate(self.module, preview_dir=str(preview_dir) if preview_dir is not None else None)
+
+    def fit(self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path) -> dict[str, Any] | None:
+        L.seed_everything(context.seed, workers=True)
+        dm = BenchmarkDataModule(
+            bench,
+            image_size=self.input_size,
+            batch_size=self.batch_size,
+            val_fraction=self.val_fraction,
+            num_workers=self.num_workers,
+            seed=context.seed,
+        )
+        module = self.build_module(run_dir / "previews")
+        val = dm.val_dataloader() if dm.val_idx else None
+        trainer, seconds = fit(module, dm.train_dataloader(), val, context.trainer, run_dir, self.max_epochs)
+        if context.trainer.get("fast_dev_run") or not trainer.is_global_zero:
+            return None
+        export_weights(module.net.cpu(), out / WEIGHTS)
+        log.info("%s: trained in %.1f s", self.name, seconds)
+        return {
+            "weights": WEIGHTS,
+            "feature_dim": module.net.feature_dim,
+            "train_images": len(dm.train_idx),
+            "val_images": len(dm.val_idx),
+            "fit_seconds": seconds,
+            "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
+        }
+
+    @staticmethod
+    def weights_file(folder: Path) -> Path:
+        """The weights file exported into ``folder`` (a cache entry or a given ``checkpoint``)."""
+        return folder / (read_manifest(folder) or {}).get("weights", WEIGHTS)
+
+    @classmethod
+    def load(cls, folder: Path, map_location: str = "cpu") -> ConvAutoencoder:
+        return load_network(cls.weights_file(folder), map_location)

@@ -1,0 +1,1 @@
+"""Floor and ceiling of every table: the ``random`` and ``oracle`` detectors."""

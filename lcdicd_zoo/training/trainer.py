@@ -1,0 +1,103 @@
+"""One way to build a Lightning Trainer from the ``trainer`` config group, and one way to run a fit.
+
+Every key of ``trainer`` is passed to ``lightning.Trainer`` unchanged. The epoch budget is the
+model's own (``generic_ae.max_epochs``, ``ae_baseline.max_epochs``: its LR schedule is annealed over
+it), so ``trainer.max_epochs`` is refused like the keys we set ourselves: a CSV logger (and
+TensorBoard when installed), a ModelCheckpoint with ``last.ckpt``, and ``default_root_dir``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import logging
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+from lightning.pytorch.callbacks import ModelCheckpoint
+from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
+from torch.utils.data import DataLoader
+
+from lcdicd_zoo.errors import ConfigError
+
+RESERVED = ("logger", "callbacks", "default_root_dir", "enable_checkpointing", "max_epochs")
+QUIET_LOGGERS = ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.seed")
+
+
+def trainer_kwargs(trainer_cfg: Mapping[str, Any], max_epochs: int) -> dict[str, Any]:
+    kwargs = dict(trainer_cfg)
+    clash = sorted(set(kwargs) & set(RESERVED))
+    if clash == ["max_epochs"]:
+        raise ConfigError(
+            "trainer.max_epochs: the epoch budget belongs to the model (its LR schedule is annealed over "
+            "it); set generic_ae.max_epochs / ae_baseline.max_epochs instead"
+        )
+    if clash:
+        raise ConfigError(
+            f"trainer.{clash[0]} is set by lcdicd_zoo itself; remove it from the trainer config"
+        )
+    kwargs["max_epochs"] = int(max_epochs)
+    return kwargs
+
+
+def build_trainer(
+    trainer_cfg: Mapping[str, Any],
+    root_dir: Path,
+    max_epochs: int,
+    *,
+    monitor: str | None = "val/loss",
+    progress: bool | None = None,
+) -> L.Trainer:
+    """``progress=False`` (one of many small fits) also hides the model summary unless the config sets it."""
+    kwargs = trainer_kwargs(trainer_cfg, max_epochs)
+    if progress is not None:
+        kwargs["enable_progress_bar"] = progress
+        if not progress:
+            kwargs.setdefault("enable_model_summary", False)
+    root_dir.mkdir(parents=True, exist_ok=True)
+    loggers: list = [CSVLogger(save_dir=str(root_dir), name="logs")]
+    if importlib.util.find_spec("tensorboard") is not None:
+        loggers.append(TensorBoardLogger(save_dir=str(root_dir), name="tensorboard"))
+    checkpoint = ModelCheckpoint(
+        dirpath=str(root_dir / "checkpoints"),
+        filename="epoch{epoch:03d}",
+        auto_insert_metric_name=False,
+        monitor=monitor,
+        save_last=True,
+        save_top_k=1,
+    )
+    return L.Trainer(
+        default_root_dir=str(root_dir),
+        logger=loggers,
+        callbacks=[checkpoint],
+        enable_checkpointing=True,
+        **kwargs,
+    )
+
+
+def fit(
+    module: L.LightningModule,
+    train_loader: DataLoader,
+    val_loader: DataLoader | None,
+    trainer_cfg: Mapping[str, Any],
+    run_dir: Path,
+    max_epochs: int,
+    progress: bool | None = None,
+) -> tuple[L.Trainer, float]:
+    """One Lightning fit with the project's trainer; returns the trainer and the fit's seconds."""
+    monitor = "val/loss" if val_loader is not None else "train/loss"
+    # One of many small fits (a cluster's AE): keep Lightning's per-fit banner (devices, tips) quiet.
+    quiet = [logging.getLogger(n) for n in QUIET_LOGGERS] if progress is False else []
+    levels = [lg.level for lg in quiet]
+    for lg in quiet:
+        lg.setLevel(logging.WARNING)
+    try:
+        trainer = build_trainer(trainer_cfg, run_dir, max_epochs, monitor=monitor, progress=progress)
+        t0 = time.perf_counter()
+        trainer.fit(module, train_dataloaders=train_loader, val_dataloaders=val_loader)
+    finally:
+        for lg, level in zip(quiet, levels, strict=True):
+            lg.setLevel(level)
+    return trainer, time.perf_counter() - t0
