@@ -50,10 +50,10 @@ COMMANDS: dict[str, Command] = {
             "run change detectors head to head (top-X,Y protocol); write tables, figures, metrics.json",
         ),
         Command(
-            "bench",
-            "lcdicd_zoo.commands.bench:run",
-            "bench",
-            "time LCD and ICD per query for map sizes N = 100 / 1,000 / 10,000 (synthetic features)",
+            "speed",
+            "lcdicd_zoo.commands.speed:run",
+            "speed",
+            "time LCD and ICD per query for map sizes M = 100 / 1,000 / 10,000 (synthetic features)",
         ),
         Command(
             "zoo",

@@ -224,12 +224,3 @@ def test_matmul_distances_agree_with_exact_and_give_the_same_search() -> None:
     assert torch.equal(a.hypothesis_ids, b.hypothesis_ids) and torch.equal(a.ranks, b.ranks)
     with pytest.raises(ValueError, match="distance method"):
         part_distances(q, db.feats, method="faiss")
-
-
-def test_bench_script_runs_on_a_tiny_case(capsys: pytest.CaptureFixture[str]) -> None:
-    """Smoke test only (no timing assertions): one table row per (D, M)."""
-    from lcdicd_zoo.retrieval.bench_icd import main
-
-    main(["--dims", "8", "--sizes", "5", "20", "--repeats", "2", "--width", "32", "--height", "24"])
-    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| 8 |")]
-    assert len(rows) == 2

@@ -1,6 +1,7 @@
-"""Time the evaluation protocol itself, not the detectors.
+"""Time the evaluation protocol itself, not the detectors (a script, outside the package).
 
-Run: ``python -m lcdicd_zoo.evaluation.bench_protocol [--full] [--queries N]``.
+Run from a checkout, with the package installed: ``python benchmarks/protocol_speed.py [--full]
+[--queries N]``.
 
 Cases: a default-like run (150 queries of 320x240, about 2.5 boxes each) and a paper-like run
 (1,000 queries of 616x808; ``--full`` also 1,000 of 1232x1616). LoC maps are i.i.d. uniform float32

@@ -1,22 +1,22 @@
 Collections:
-- Name: ae_kmeans
+- Name: ae_baseline
   Metadata:
     Training Data: the benchmark's map reference images (k-means clusters)
     Architecture: k convolutional AEs (128-64-32-16), per-pixel reconstruction error
   Paper:
     Title: Simultaneous Detection of Loop-Closures and Changed Objects
     URL: https://arxiv.org/abs/1902.09822
-  README: baselines/ae_kmeans/README.md
+  README: baselines/ae_baseline/README.md
 Models:
 - Name: ae_baseline
-  In Collection: ae_kmeans
-  Config: conf/experiment/zoo_ae_kmeans.yaml
+  In Collection: ae_baseline
+  Config: conf/experiment/zoo_ae_baseline.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
     Run time (s): 4.2
     Prepare time (s): 0.09
     Predict time (ms/query): 12.04
-    Command: python -m lcdicd_zoo eval +experiment=zoo_ae_kmeans
+    Command: python -m lcdicd_zoo eval +experiment=zoo_ae_baseline
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
