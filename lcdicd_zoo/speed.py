@@ -23,9 +23,9 @@ from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.fusion.pooling import MinPooling
 from lcdicd_zoo.fusion.rank_fusion import HarmonicFusion
 from lcdicd_zoo.proposals.grid import Grid5Proposals
-from lcdicd_zoo.retrieval.database import FeatureDatabase
-from lcdicd_zoo.retrieval.nbnn import DISTANCE_METHODS, nbnn_scores, part_distances, top_hypotheses
-from lcdicd_zoo.retrieval.ranks import RANK_METHODS, part_ranks
+from lcdicd_zoo.retrieval.database import FeatureDatabase, LCDSearch, icd_ranks, lcd_search
+from lcdicd_zoo.retrieval.nbnn import DISTANCE_METHODS
+from lcdicd_zoo.retrieval.ranks import RANK_METHODS
 
 STAGES = ("lcd", "ranks", "fusion", "icd")
 WARMUP = 2  # untimed first queries: allocator and kernel set-up would dominate tiny maps
@@ -106,20 +106,17 @@ def query_boxes(settings: SpeedSettings) -> Tensor:
     return boxes.to(settings.device)
 
 
-def lcd_search(query: Tensor, db: FeatureDatabase, settings: SpeedSettings) -> tuple[Tensor, Tensor]:
-    """The LCD stage: (n_q, M, n) distances and the top-Y database rows."""
-    norms = db.sq_norms if settings.distance == "mm" else None  # cached per map, as the detector's
-    dist = part_distances(query, db.feats, db.valid, False, settings.distance, norms)
-    rows, _ = top_hypotheses(nbnn_scores(dist), settings.hypotheses)
-    return dist, rows
+def lcd_stage(query: Tensor, db: FeatureDatabase, settings: SpeedSettings) -> LCDSearch:
+    """The LCD stage, the detector's own call: (n_q, M, n) distances and the top-Y hypotheses."""
+    return lcd_search(query, db, settings.hypotheses, distance=settings.distance)
 
 
-def icd_ranks(dist: Tensor, rows: Tensor, settings: SpeedSettings) -> Tensor:
-    """The first ICD stage: (Y, n_q) part ranks of the hypotheses, from LCD's distances."""
-    return part_ranks(dist, rows, method=settings.rank_method)
+def rank_stage(found: LCDSearch, settings: SpeedSettings) -> Tensor:
+    """The first ICD stage, the detector's own call: (Y, n_q) part ranks from LCD's distances."""
+    return icd_ranks(found, settings.rank_method)
 
 
-def icd_loc(boxes: Tensor, ranks: Tensor, worst_rank: int, settings: SpeedSettings) -> Tensor:
+def loc_stage(boxes: Tensor, ranks: Tensor, worst_rank: int, settings: SpeedSettings) -> Tensor:
     """The second ICD stage: the (H, W) LoC map, fused per hypothesis and min-pooled."""
     loc = HarmonicFusion()(boxes, ranks, settings.height, settings.width, worst_rank=worst_rank)
     return MinPooling()(loc)
@@ -142,9 +139,9 @@ def measure_cell(settings: SpeedSettings, dim: int, size: int) -> SpeedRow:
     sync = torch.cuda.synchronize if torch.device(settings.device).type == "cuda" else (lambda: None)
     times: dict[str, list[float]] = {s: [] for s in STAGES}
     for i, q in enumerate(queries):
-        (dist, rows), t_lcd = _timed(partial(lcd_search, q, db, settings), sync)
-        ranks, t_rank = _timed(partial(icd_ranks, dist, rows, settings), sync)
-        _, t_fuse = _timed(partial(icd_loc, boxes, ranks, db.num_entries, settings), sync)
+        found, t_lcd = _timed(partial(lcd_stage, q, db, settings), sync)
+        ranks, t_rank = _timed(partial(rank_stage, found, settings), sync)
+        _, t_fuse = _timed(partial(loc_stage, boxes, ranks, db.num_entries, settings), sync)
         if i >= WARMUP:
             for stage, t in zip(STAGES, (t_lcd, t_rank, t_fuse, t_rank + t_fuse), strict=True):
                 times[stage].append(t)

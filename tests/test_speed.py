@@ -12,11 +12,11 @@ import torch
 
 from lcdicd_zoo import speed
 from lcdicd_zoo.data.format_v1 import ImageRecord
+from lcdicd_zoo.detector import Query
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.fusion.pooling import MinPooling
 from lcdicd_zoo.fusion.rank_fusion import HarmonicFusion
-from lcdicd_zoo.methods.base import Query
 from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
 from lcdicd_zoo.proposals.grid import Grid5Proposals
 from lcdicd_zoo.retrieval.database import lcd_icd_scores
@@ -45,7 +45,7 @@ def test_measure_gives_one_row_per_cell_with_every_stage() -> None:
 def test_measure_times_the_stage_functions(monkeypatch: pytest.MonkeyPatch) -> None:
     """Every query, warm-up included, goes through the three stage functions checked below."""
     calls: dict[str, int] = {}
-    for name in ("lcd_search", "icd_ranks", "icd_loc"):
+    for name in ("lcd_stage", "rank_stage", "loc_stage"):
         original = getattr(speed, name)
 
         def counted(*args, _name=name, _fn=original, **kwargs):  # noqa: ANN002, ANN003
@@ -54,7 +54,7 @@ def test_measure_times_the_stage_functions(monkeypatch: pytest.MonkeyPatch) -> N
 
         monkeypatch.setattr(speed, name, counted)
     speed.measure_cell(TINY, 8, 5)
-    assert calls == dict.fromkeys(("lcd_search", "icd_ranks", "icd_loc"), speed.WARMUP + 2)
+    assert calls == dict.fromkeys(("lcd_stage", "rank_stage", "loc_stage"), speed.WARMUP + 2)
 
 
 class _GivenFeatures(FeatureExtractor):
@@ -85,9 +85,10 @@ def test_timed_stages_are_the_detectors_search(distance: str, rank_method: str) 
     boxes = speed.query_boxes(settings)
     assert torch.equal(boxes, Grid5Proposals()(32, 24))
     for i, q in enumerate(queries):
-        dist, rows = speed.lcd_search(q, db, settings)
-        ranks = speed.icd_ranks(dist, rows, settings)
-        loc = speed.icd_loc(boxes, ranks, db.num_entries, settings)
+        found = speed.lcd_stage(q, db, settings)
+        rows = found.rows
+        ranks = speed.rank_stage(found, settings)
+        loc = speed.loc_stage(boxes, ranks, db.num_entries, settings)
         ref = lcd_icd_scores(q, db, n_hypotheses=3, rank_method=rank_method, distance=distance)
         assert torch.equal(db.ids[rows], ref.hypothesis_ids) and torch.equal(ranks, ref.ranks)
 
