@@ -1,4 +1,4 @@
-# Run several change detectors head to head on one benchmark under one protocol (DESIGN.md §5).
+# Run several change detectors head to head on one benchmark under one protocol (docs/architecture.md).
 #   python -m lcdicd_zoo eval                                        # default synthetic benchmark, methods below
 #   python -m lcdicd_zoo eval data=synthetic_tiny methods=[random,oracle]
 #   python -m lcdicd_zoo eval data=folder data.root=/path/to/benchmark eval.save_loc=true
@@ -23,7 +23,7 @@ methods: [lcdicd, ae_baseline, random, oracle]  # the methods to run, in table o
 
 eval:
   setting: simultaneous      # simultaneous: methods find their own hypotheses; gt_viewpoint: given the GT reference
-  db_size: 100               # N: per-query database = GT reference + N-1 seeded map images of other places; "all" = whole map
+  db_size: 100               # N: per-query candidates (the paper's database) = GT reference + N-1 seeded map images of other places; "all" = whole map
   n_hypotheses: 10           # Y: viewpoint hypotheses a retrieving method pools over (paper: 10)
   cell_px: 10                # cell size in pixels; a cell's LoC is the max of its pixels (paper: 10)
   fractions: [5, 10, 15, 20] # top-X [% of all cells of all queries] (paper: 5, 10, 15, 20)

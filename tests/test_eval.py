@@ -14,7 +14,12 @@ from helpers import compose
 from lcdicd_zoo.commands.eval import run as run_eval
 from lcdicd_zoo.data.format_v1 import load_benchmark
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.evaluation.engine import EvalSettings, evaluate_method, sample_query_databases, select_queries
+from lcdicd_zoo.evaluation.engine import (
+    EvalSettings,
+    evaluate_method,
+    sample_query_candidates,
+    select_queries,
+)
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
 from lcdicd_zoo.methods import (
     ChangeDetector,
@@ -100,8 +105,8 @@ class BadDetector(ChangeDetector):
 
 def _run(det: ChangeDetector, bench, settings: EvalSettings, name: str = "m"):
     queries = select_queries(bench, settings.max_queries, settings.seed)
-    dbs = sample_query_databases(bench, queries, settings)
-    return evaluate_method(name, det, bench, queries, dbs, settings, PrepareContext(), progress=False)
+    candidates = sample_query_candidates(bench, queries, settings)
+    return evaluate_method(name, det, bench, queries, candidates, settings, PrepareContext(), progress=False)
 
 
 @pytest.mark.parametrize(

@@ -1,4 +1,4 @@
-"""LCD metrics, pixel AUROC / AP and per-query database sampling of the evaluation protocol."""
+"""LCD metrics, pixel AUROC / AP and per-query candidate sampling of the evaluation protocol."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from sklearn.metrics import average_precision_score, roc_auc_score
 
 from lcdicd_zoo.data.format_v1 import ImageRecord, Pair, make_benchmark
 from lcdicd_zoo.evaluation import (
-    DatabaseSampler,
+    CandidateSampler,
     PixelHistogram,
     ProtocolInputError,
     benchmark_boxes,
@@ -20,8 +20,8 @@ from lcdicd_zoo.evaluation import (
     evaluate_pixels,
     evaluate_topx,
     lcd_metrics,
-    sample_database,
-    sample_databases,
+    sample_candidate_sets,
+    sample_candidates,
 )
 
 # ---------------------------------------------------------------------------------------- LCD
@@ -122,12 +122,17 @@ def test_pixel_bad_inputs() -> None:
         evaluate_pixels({1: torch.zeros(5, 5)}, {1: boxes[1]}, sizes={1: (20, 30)})
     with pytest.raises(ProtocolInputError, match="empty"):
         evaluate_pixels({}, {})
+    # with a given range there is no first pass: the maps are still validated at this boundary
+    with pytest.raises(ProtocolInputError, match="query 2: LoC map has non-finite"):
+        evaluate_pixels(maps, boxes, range_=(0.0, 1.0))
+    with pytest.raises(ProtocolInputError, match="query 1: LoC map has shape"):
+        evaluate_pixels({1: torch.zeros(5, 5)}, {1: boxes[1]}, sizes={1: (20, 30)}, range_=(0.0, 1.0))
 
 
-# ----------------------------------------------------------------------------------- database
+# -------------------------------------------------------------------------------- candidates
 
 
-def db_benchmark():
+def candidates_benchmark():
     """Map: 20 places x 5 images (ids 100..199, place = (id - 100) // 5), 10 place-less distractors
     (ids 300..309), and id 400 with the same file as query 1000. Queries: 1000 at place 3, GT 115
     (place 3); 1001 with place None, GT 137 (place 7); 1002 at place 5, GT 125."""
@@ -140,50 +145,50 @@ def db_benchmark():
         ImageRecord(1002, "query/1002.png", 32, 24, "AU", 5, "query"),
     ]
     pairs = [Pair(1000, 115), Pair(1001, 137), Pair(1002, 125)]
-    return make_benchmark(Path("/nonexistent"), {"name": "db"}, images, [], [], pairs)
+    return make_benchmark(Path("/nonexistent"), {"name": "candidates"}, images, [], [], pairs)
 
 
-def test_database_rules() -> None:
+def test_candidate_rules() -> None:
     """N = 20: 20 ids, the GT included, no image of the query's or the GT's place, never the query's
     own file (id 400 shares it), sorted ids. Eligible for 1000: 111 map images - GT - 4 other place-3
     images - id 400 = 105."""
-    bench = db_benchmark()
+    bench = candidates_benchmark()
     place = {im.id: im.place for im in bench.images}
-    dbs = sample_databases(bench, n=20, seed=0)
-    for qid, db in dbs.items():
+    sets = sample_candidate_sets(bench, n=20, seed=0)
+    for qid, cands in sets.items():
         gt = bench.reference_of(qid)
-        assert len(db) == len(set(db)) == 20 and gt in db and db == sorted(db)
+        assert len(cands) == len(set(cands)) == 20 and gt in cands and cands == sorted(cands)
         banned = {p for p in (bench.image(qid).place, bench.image(gt).place) if p is not None}
-        assert all(place[i] not in banned for i in db if i != gt)
-        assert all(bench.image(i).file_name != bench.image(qid).file_name for i in db)
-        assert all(bench.image(i).role == "map" for i in db)
-    sampler = DatabaseSampler(bench, n=20)
+        assert all(place[i] not in banned for i in cands if i != gt)
+        assert all(bench.image(i).file_name != bench.image(qid).file_name for i in cands)
+        assert all(bench.image(i).role == "map" for i in cands)
+    sampler = CandidateSampler(bench, n=20)
     assert sampler.eligible(1000).size == 105
     assert 400 not in sampler.eligible(1000) and 400 in sampler.eligible(1002)
     assert not any(135 <= i < 140 for i in sampler.eligible(1001))  # the GT's place 7 is excluded
-    assert len(sample_database(bench, 1000, n="all")) == 106
+    assert len(sample_candidates(bench, 1000, n="all")) == 106
 
 
-def test_database_deterministic_and_order_independent() -> None:
-    bench = db_benchmark()
-    a = sample_databases(bench, [1000, 1001, 1002], n=30, seed=4)
-    b = sample_databases(bench, [1002, 1000], n=30, seed=4)
+def test_candidates_deterministic_and_order_independent() -> None:
+    bench = candidates_benchmark()
+    a = sample_candidate_sets(bench, [1000, 1001, 1002], n=30, seed=4)
+    b = sample_candidate_sets(bench, [1002, 1000], n=30, seed=4)
     assert a[1000] == b[1000] and a[1002] == b[1002]
-    assert a[1001] == sample_database(bench, 1001, n=30, seed=4)
-    assert sample_database(bench, 1000, n=30, seed=5) != a[1000]
+    assert a[1001] == sample_candidates(bench, 1001, n=30, seed=4)
+    assert sample_candidates(bench, 1000, n=30, seed=5) != a[1000]
     assert a[1000] != a[1002]  # seeded per query, not one draw reused
 
 
-def test_database_errors() -> None:
-    bench = db_benchmark()
+def test_candidate_errors() -> None:
+    bench = candidates_benchmark()
     with pytest.raises(ProtocolInputError, match=r"query 1000: .*needs 199 .*only 105 of the 111"):
-        sample_database(bench, 1000, n=200)
+        sample_candidates(bench, 1000, n=200)
     with pytest.raises(ProtocolInputError, match="positive integer"):
-        sample_database(bench, 1000, n=0)
+        sample_candidates(bench, 1000, n=0)
     with pytest.raises(ProtocolInputError, match="query 115: image has role 'map'"):
-        sample_database(bench, 115)
+        sample_candidates(bench, 115)
     with pytest.raises(ProtocolInputError, match="empty"):
-        sample_databases(bench, [])
+        sample_candidate_sets(bench, [])
 
 
 # ------------------------------------------------------------------------ benchmark adapters

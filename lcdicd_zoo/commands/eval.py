@@ -1,39 +1,55 @@
-"""``python -m lcdicd_zoo eval``: run the configured methods head to head and write every report."""
+"""``python -m lcdicd_zoo eval``: run the configured methods head to head and write every report.
+
+Three stages: :func:`build` (check the config, build the methods, load the benchmark, pick the
+queries and their candidates), :func:`evaluate` (every method through the engine) and :func:`write`
+(every output file, each from the module that owns it).
+"""
 
 from __future__ import annotations
 
-import json
 import logging
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from lcdicd_zoo.data.source import load_from_config
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.source import LoadReport, load_from_config
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.engine import (
     EvalSettings,
     MethodResult,
     evaluate_method,
-    sample_query_databases,
+    sample_query_candidates,
     select_queries,
 )
-from lcdicd_zoo.evaluation.figures import plot_accuracy, plot_lcd_recall, write_overlays
-from lcdicd_zoo.evaluation.reports import (
-    environment,
-    lcd_table,
-    per_object_rows,
-    pixel_table,
-    table_b,
-    timing_table,
-)
+from lcdicd_zoo.evaluation.figures import write_figures
+from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
+from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
 from lcdicd_zoo.methods.base import ChangeDetector, PrepareContext
-from lcdicd_zoo.tables import Table
 
 log = logging.getLogger(__name__)
+
+
+@dataclass
+class EvalPlan:
+    """Everything a run needs before the first prediction."""
+
+    out_dir: Path
+    settings: EvalSettings
+    detectors: dict[str, ChangeDetector]  # in table order
+    contexts: dict[str, PrepareContext]
+    bench: Benchmark
+    load_report: LoadReport
+    queries: list[int]
+    candidates: dict[int, torch.Tensor]  # query id -> the map ids it may retrieve from
+    progress: bool
+    t_start: float  # perf_counter before loading the benchmark
+    t_eval: float  # perf_counter after it: card run times exclude generating the benchmark
 
 
 def settings_from(cfg: DictConfig) -> EvalSettings:
@@ -55,6 +71,16 @@ def settings_from(cfg: DictConfig) -> EvalSettings:
     )
 
 
+def method_names(cfg: DictConfig) -> list[str]:
+    """``methods=[...]``: non-empty, no name twice."""
+    names = list(cfg.methods)
+    if not names:
+        raise ConfigError("methods=[] is empty; name at least one method, e.g. methods=[random,oracle]")
+    if len(set(names)) != len(names):
+        raise ConfigError(f"methods lists a method twice: {names}")
+    return names
+
+
 def build_method(cfg: DictConfig, name: str) -> ChangeDetector:
     configured = sorted(cfg.get("method") or {})
     if name not in configured:
@@ -68,18 +94,67 @@ def build_method(cfg: DictConfig, name: str) -> ChangeDetector:
     return detector
 
 
-def _write_table(table: Table, out_dir: Path, stem: str) -> None:
-    (out_dir / f"{stem}.md").write_text(table.to_markdown() + "\n", encoding="utf-8")
-    (out_dir / f"{stem}.csv").write_text(table.to_csv(), encoding="utf-8")
+def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name: str) -> PrepareContext:
+    """What method ``name``'s ``prepare`` gets: seed, device, its artefact folder, whether to train."""
+    return PrepareContext(
+        seed=settings.seed,
+        device=str(cfg.eval.device),
+        work_dir=out_dir / "artefacts" / name,
+        train_missing=bool(cfg.eval.train_missing),
+    )
 
 
-def _write_csv(rows: list[dict[str, Any]], path: Path) -> None:
-    import csv
+def build(cfg: DictConfig) -> EvalPlan:
+    """Check the config and build the methods (before any slow work), then load the benchmark and
+    pick the queries and their candidates."""
+    out_dir = Path(cfg.output_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    detectors = {n: build_method(cfg, n) for n in method_names(cfg)}
+    settings = settings_from(cfg)
+    t_start = time.perf_counter()
+    bench, report = load_from_config(cfg.data, progress=bool(cfg.eval.progress))
+    t_eval = time.perf_counter()
+    queries = select_queries(bench, settings.max_queries, settings.seed)
+    candidates = sample_query_candidates(bench, queries, settings)
+    log.info(
+        "eval: %d queries, %d objects, database N=%s, setting %s",
+        len(queries),
+        sum(len(bench.annotations_of(q)) for q in queries),
+        settings.db_size,
+        settings.setting,
+    )
+    contexts = {n: prepare_context(cfg, settings, out_dir, n) for n in detectors}
+    return EvalPlan(
+        out_dir=out_dir,
+        settings=settings,
+        detectors=detectors,
+        contexts=contexts,
+        bench=bench,
+        load_report=report,
+        queries=queries,
+        candidates=candidates,
+        progress=bool(cfg.eval.progress),
+        t_start=t_start,
+        t_eval=t_eval,
+    )
 
-    with path.open("w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["method"])
-        writer.writeheader()
-        writer.writerows(rows)
+
+def evaluate(plan: EvalPlan) -> list[MethodResult]:
+    """Every method through the engine, in table order, on the same queries and candidates."""
+    return [
+        evaluate_method(
+            name,
+            detector,
+            plan.bench,
+            plan.queries,
+            plan.candidates,
+            plan.settings,
+            plan.contexts[name],
+            progress=plan.progress,
+            spill_dir=plan.out_dir / ".loc_spill",
+        )
+        for name, detector in plan.detectors.items()
+    ]
 
 
 def _group_choices() -> dict[str, str]:
@@ -93,114 +168,45 @@ def _group_choices() -> dict[str, str]:
     }
 
 
-def run(cfg: DictConfig) -> dict:
-    out_dir = Path(cfg.output_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    names = list(cfg.methods)
-    if not names:
-        raise ConfigError("methods=[] is empty; name at least one method, e.g. methods=[random,oracle]")
-    if len(set(names)) != len(names):
-        raise ConfigError(f"methods lists a method twice: {names}")
-    detectors = {n: build_method(cfg, n) for n in names}  # fail on a bad method before any work
-    settings = settings_from(cfg)
-    t_start = time.perf_counter()
-    bench, report = load_from_config(cfg.data, progress=bool(cfg.eval.progress))
-    t_eval = time.perf_counter()  # card run times exclude generating the benchmark
-    queries = select_queries(bench, settings.max_queries, settings.seed)
-    databases = sample_query_databases(bench, queries, settings)
-    log.info(
-        "eval: %d queries, %d objects, database N=%s, setting %s",
-        len(queries),
-        sum(len(bench.annotations_of(q)) for q in queries),
-        settings.db_size,
-        settings.setting,
-    )
-
-    results: list[MethodResult] = []
-    for name, det in detectors.items():
-        context = PrepareContext(
-            seed=settings.seed,
-            device=str(cfg.eval.device),
-            work_dir=out_dir / "artefacts" / name,
-            train_missing=bool(cfg.eval.train_missing),
-        )
-        results.append(
-            evaluate_method(
-                name,
-                det,
-                bench,
-                queries,
-                databases,
-                settings,
-                context,
-                progress=bool(cfg.eval.progress),
-                spill_dir=out_dir / ".loc_spill",
-            )
-        )
-
-    tables = [table_b(results), lcd_table(results), pixel_table(results), timing_table(results)]
-    tables = [t for t in tables if t is not None]
-    _write_table(tables[0], out_dir, "table_b")  # the other tables go to report.md and metrics.json
-    _write_csv(per_object_rows(bench, results), out_dir / "per_object.csv")
-    figures = [plot_accuracy(results, out_dir / "figures" / "accuracy_vs_x.png")]
-    lcd_fig = plot_lcd_recall(results, out_dir / "figures" / "lcd_recall.png")
-    if lcd_fig:
-        figures.append(lcd_fig)
-    n_over = min(int(cfg.eval.n_overlays), len(queries))
-    over_ids = (
-        [queries[int(i)] for i in np.unique(np.linspace(0, len(queries) - 1, n_over).round().astype(int))]
-        if n_over
-        else []
-    )
-    figures += write_overlays(bench, results, over_ids, out_dir / "overlays")
-    loc_files = {}
+def write(cfg: DictConfig, plan: EvalPlan, results: list[MethodResult]) -> dict[str, Any]:
+    """Tables, per-object CSV, figures, LoC maps (``eval.save_loc``) and ``metrics.json``; returns the
+    metrics. Releases the results' LoC maps."""
+    out_dir = plan.out_dir
+    tables = result_tables(results)
+    write_tables(tables, out_dir)
+    write_per_object(plan.bench, results, out_dir / "per_object.csv")
+    figures = write_figures(plan.bench, results, plan.queries, int(cfg.eval.n_overlays), out_dir)
+    loc_files: dict[str, str] = {}
     if cfg.eval.save_loc:
         for r in results:
             loc_files[r.name] = str(r.locs.save_npz(out_dir / "loc" / f"{r.name}.npz"))
     for r in results:
         r.locs.close()
-
-    text = "\n\n".join(t.to_markdown() for t in tables) + "\n"
-    (out_dir / "report.md").write_text(text, encoding="utf-8")
-    metrics = {
-        "benchmark": {
-            "name": bench.info.get("name"),
-            "root": str(bench.root),
-            "n_queries": len(queries),
-            "n_objects": results[0].topx.n_objects,
-            "generated": report.generated,
-            "load_s": report.seconds,
-        },
-        "protocol": {
-            **{k: v for k, v in settings.__dict__.items() if k != "seed"},
-            "fractions": list(settings.fractions),
-            "thresholds": list(settings.thresholds),
-            "recall_at": list(settings.recall_at),
-        },
-        "seed": settings.seed,
-        "methods": {
-            r.name: {
-                "topx": r.topx.summary(),
-                "lcd": r.lcd.summary() if r.lcd else None,
-                "pixels": r.pixels.summary() if r.pixels else None,
-                "timings": r.timings,
-            }
-            for r in results
-        },
-        "tables": {t.title: t.to_json() for t in tables},
-        "files": {
-            "table_b": ["table_b.md", "table_b.csv"],
-            "per_object": "per_object.csv",
-            "figures": [str(p.relative_to(out_dir)) for p in figures],
-            "loc": loc_files,
-        },
-        "total_s": time.perf_counter() - t_start,
-        "eval_s": time.perf_counter() - t_eval,
-        "environment": environment(),
-        "config": OmegaConf.to_container(cfg, resolve=True),
-        "choices": _group_choices(),
+    files = {
+        "table_b": ["table_b.md", "table_b.csv"],
+        "per_object": "per_object.csv",
+        "figures": [str(p.relative_to(out_dir)) for p in figures],
+        "loc": loc_files,
     }
-    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=1, default=str) + "\n", encoding="utf-8")
-    print(text)
+    metrics = build_metrics(
+        bench=plan.bench,
+        load_report=plan.load_report,
+        queries=plan.queries,
+        settings=plan.settings,
+        results=results,
+        tables=tables,
+        files=files,
+        t_start=plan.t_start,
+        t_eval=plan.t_eval,
+        config=OmegaConf.to_container(cfg, resolve=True),
+        choices=_group_choices(),
+    )
+    write_metrics(metrics, out_dir / "metrics.json")
+    print(report_text(tables))
     print(f"outputs: {out_dir}")
     return metrics
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    plan = build(cfg)
+    return write(cfg, plan, evaluate(plan))

@@ -1,9 +1,9 @@
-"""The evaluation protocol (DESIGN.md §5): top-X,Y accuracy, LCD metrics, pixel metrics, per-query databases.
+"""The evaluation protocol: top-X,Y accuracy, LCD metrics, pixel metrics, per-query candidate sets.
 
 Pure functions and small dataclasses on torch tensors; they know nothing of how a method works.
 Exact definitions are in each module's docstring: :mod:`.cells` (grid), :mod:`.boxes` (pixel
 membership, coverage, IoU), :mod:`.topx` (K, tie-breaking, accuracy), :mod:`.lcd_metrics`,
-:mod:`.pixel_metrics` (labels, normalisation), :mod:`.database` (sampling rule).
+:mod:`.pixel_metrics` (labels, normalisation), :mod:`.sampling` (sampling rule).
 """
 
 from lcdicd_zoo.evaluation.boxes import (
@@ -14,7 +14,6 @@ from lcdicd_zoo.evaluation.boxes import (
     selected_pixels_in_boxes,
 )
 from lcdicd_zoo.evaluation.cells import cell_extents, cell_scores, cells_to_pixels, grid_shape
-from lcdicd_zoo.evaluation.database import DatabaseSampler, sample_database, sample_databases
 from lcdicd_zoo.evaluation.inputs import (
     ProtocolInputError,
     as_boxes,
@@ -32,6 +31,7 @@ from lcdicd_zoo.evaluation.pixel_metrics import (
     histogram_metrics,
     score_range,
 )
+from lcdicd_zoo.evaluation.sampling import CandidateSampler, sample_candidate_sets, sample_candidates
 from lcdicd_zoo.evaluation.topx import (
     FRACTIONS,
     MODES,
@@ -49,8 +49,8 @@ __all__ = [
     "FRACTIONS",
     "MODES",
     "THRESHOLDS",
+    "CandidateSampler",
     "CellRanking",
-    "DatabaseSampler",
     "LCDResult",
     "PixelHistogram",
     "PixelMetrics",
@@ -78,8 +78,8 @@ __all__ = [
     "lcd_metrics",
     "num_selected",
     "rank_cells",
-    "sample_database",
-    "sample_databases",
+    "sample_candidate_sets",
+    "sample_candidates",
     "score_range",
     "select_top_cells",
     "selected_pixels_in_boxes",

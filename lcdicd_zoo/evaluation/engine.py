@@ -1,9 +1,10 @@
-"""Runs change detectors on one benchmark under one protocol: same queries, same databases, same cut.
+"""Runs change detectors on one benchmark under one protocol: same queries, same candidates, same cut.
 
 The engine knows only the :class:`~lcdicd_zoo.methods.base.ChangeDetector` interface. For each method
 it prepares the detector once, asks it for every query's LoC map (and hypotheses), validates each
 answer, and feeds the protocol: top-X,Y accuracy (:mod:`.topx`), LCD metrics (:mod:`.lcd_metrics`)
-and pixel AUROC / AP (:mod:`.pixel_metrics`).
+and pixel AUROC / AP (:mod:`.pixel_metrics`). LoC maps are validated here, once, at this boundary:
+the accumulators take them as they are.
 """
 
 from __future__ import annotations
@@ -23,11 +24,11 @@ from tqdm.auto import tqdm
 
 from lcdicd_zoo.data.datamodule import to_tensor
 from lcdicd_zoo.data.format_v1 import Benchmark
-from lcdicd_zoo.evaluation.database import DatabaseSampler
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
 from lcdicd_zoo.evaluation.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
 from lcdicd_zoo.evaluation.locstore import LocStore
 from lcdicd_zoo.evaluation.pixel_metrics import PixelHistogram, PixelMetrics
+from lcdicd_zoo.evaluation.sampling import CandidateSampler
 from lcdicd_zoo.evaluation.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
 from lcdicd_zoo.methods.base import SETTINGS, ChangeDetector, PrepareContext, Query
 
@@ -80,18 +81,19 @@ def select_queries(bench: Benchmark, max_queries: int | None, seed: int) -> list
     return ids
 
 
-def sample_query_databases(
+def sample_query_candidates(
     bench: Benchmark, queries: Sequence[int], settings: EvalSettings
 ) -> dict[int, torch.Tensor]:
-    sampler = DatabaseSampler(bench, n=settings.db_size, seed=settings.seed)
+    """Each query's candidate map image ids (``Query.database_ids``) as a long tensor."""
+    sampler = CandidateSampler(bench, n=settings.db_size, seed=settings.seed)
     return {q: torch.tensor(sampler(q), dtype=torch.long) for q in queries}
 
 
-def _check_hypotheses(name: str, qid: int, ids: torch.Tensor | None, database: torch.Tensor) -> list[int]:
+def _check_hypotheses(name: str, qid: int, ids: torch.Tensor | None, candidates: torch.Tensor) -> list[int]:
     if ids is None:
         raise ProtocolInputError(f"method {name!r}, query {qid}: a retrieving method returned no hypotheses")
     hyps = [int(i) for i in ids.reshape(-1).tolist()]
-    outside = sorted(set(hyps) - set(database.tolist()))
+    outside = sorted(set(hyps) - set(candidates.tolist()))
     if outside:
         raise ProtocolInputError(
             f"method {name!r}, query {qid}: hypotheses {outside[:5]} are not in the query's database"
@@ -104,7 +106,7 @@ def evaluate_method(
     detector: ChangeDetector,
     bench: Benchmark,
     queries: Sequence[int],
-    databases: Mapping[int, torch.Tensor],
+    candidates: Mapping[int, torch.Tensor],
     settings: EvalSettings,
     context: PrepareContext,
     *,
@@ -129,7 +131,7 @@ def evaluate_method(
         image = to_tensor(bench.load_image(rec))
         load_s += time.perf_counter() - t
         gt = bench.reference_of(qid)
-        query = Query(rec, image, databases[qid], gt if settings.setting == "gt_viewpoint" else None)
+        query = Query(rec, image, candidates[qid], gt if settings.setting == "gt_viewpoint" else None)
         t = time.perf_counter()
         pred = detector.predict(query)
         predict_s += time.perf_counter() - t
@@ -139,11 +141,11 @@ def evaluate_method(
         except ProtocolInputError as exc:
             raise ProtocolInputError(f"method {name!r}: {exc}") from None
         annotation_ids = [a.id for a in bench.annotations_of(qid)]
-        acc.add(qid, loc, boxes[qid], size=(rec.height, rec.width), annotation_ids=annotation_ids)
+        acc.add(qid, loc, boxes[qid], annotation_ids=annotation_ids)
         locs.put(qid, loc)
         protocol_s += time.perf_counter() - t
         if detector.retrieves:
-            hypotheses[qid] = _check_hypotheses(name, qid, pred.hypothesis_ids, databases[qid])
+            hypotheses[qid] = _check_hypotheses(name, qid, pred.hypothesis_ids, candidates[qid])
         for stage, seconds in pred.timings.items():
             stages[stage] += seconds
 
@@ -155,7 +157,7 @@ def evaluate_method(
     pixels = None
     if settings.pixel_metrics:
         hist = PixelHistogram(locs.lo, locs.hi)
-        for qid, loc in locs.items():
+        for qid, loc in locs.items():  # float32 copies of the maps validated above
             hist.add(qid, loc, boxes[qid])
         pixels = hist.result()
     protocol_s += time.perf_counter() - t

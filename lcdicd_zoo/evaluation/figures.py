@@ -1,4 +1,8 @@
-"""Figures of an eval run: accuracy vs top-X, LCD recall@K, LoC heat-map overlays (PNG)."""
+"""Figures of an eval run: accuracy vs top-X, LCD recall@K, LoC heat-map overlays (PNG).
+
+Writes ``figures/accuracy_vs_x.png``, ``figures/lcd_recall.png`` (retrieving methods only) and
+``overlays/query_<id>.png``.
+"""
 
 from __future__ import annotations
 
@@ -115,3 +119,23 @@ def write_overlays(
         write_image(path, overlay_sheet(bench, qid, results))
         paths.append(path)
     return paths
+
+
+def overlay_queries(queries: Sequence[int], n: int) -> list[int]:
+    """``n`` of the (sorted) query ids, evenly spread from the first to the last."""
+    n = min(int(n), len(queries))
+    if not n:
+        return []
+    return [queries[int(i)] for i in np.unique(np.linspace(0, len(queries) - 1, n).round().astype(int))]
+
+
+def write_figures(
+    bench: Benchmark, results: Sequence[MethodResult], queries: Sequence[int], n_overlays: int, out_dir: Path
+) -> list[Path]:
+    """Every figure of a run under ``out_dir`` (plots first, then ``n_overlays`` overlays); their paths."""
+    figures = [plot_accuracy(results, out_dir / "figures" / "accuracy_vs_x.png")]
+    lcd_fig = plot_lcd_recall(results, out_dir / "figures" / "lcd_recall.png")
+    if lcd_fig:
+        figures.append(lcd_fig)
+    overlays = write_overlays(bench, results, overlay_queries(queries, n_overlays), out_dir / "overlays")
+    return figures + overlays

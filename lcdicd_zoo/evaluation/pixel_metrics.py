@@ -76,7 +76,10 @@ def histogram_metrics(pos: Tensor, neg: Tensor) -> tuple[float, float, float]:
 
 
 class PixelHistogram:
-    """Accumulates per-bin positive / negative pixel counts over queries for fixed bins on [lo, hi]."""
+    """Accumulates per-bin positive / negative pixel counts over queries for fixed bins on [lo, hi].
+
+    Maps are validated by the caller (the engine, or :func:`evaluate_pixels`) with
+    :func:`~lcdicd_zoo.evaluation.inputs.as_loc_map`; boxes are checked here."""
 
     def __init__(self, lo: float, hi: float, num_bins: int = NUM_BINS) -> None:
         if not (1 <= num_bins <= 2**23 and lo <= hi and torch.isfinite(torch.tensor([lo, hi])).all()):
@@ -98,9 +101,8 @@ class PixelHistogram:
         [lo, hi] go to the first / last bin."""
         return self._scaled(loc).to(torch.int32)
 
-    def add(self, query_id: int, loc: Tensor, boxes: Tensor, *, size: tuple[int, int] | None = None) -> None:
-        """Add one query's map (validated) with its boxes."""
-        loc = as_loc_map(query_id, loc, size)
+    def add(self, query_id: int, loc: Tensor, boxes: Tensor) -> None:
+        """Add one query's LoC map, validated by the caller (the engine), with its boxes."""
         height, width = loc.shape
         mask = box_mask(as_boxes(query_id, boxes, height, width), height, width)
         # 2 * bin + label, still in floating point: exact since 2 * num_bins < 2^24.
@@ -140,11 +142,12 @@ def evaluate_pixels(
     """Pixel AUROC / AP of LoC maps (query id -> (H, W)) against their boxes (query id -> (n, 4) xywh).
 
     Without ``range_`` the maps are read twice (global min / max, then histograms), one at a time in
-    id order, so a lazy Mapping keeps memory bounded.
+    id order, so a lazy Mapping keeps memory bounded. Every map read is validated
+    (:func:`~.inputs.as_loc_map`, with the shape check when ``sizes`` is given).
     """
     qids = check_query_sets(loc_maps.keys(), boxes.keys())
     lo, hi = range_ if range_ is not None else score_range(((q, loc_maps[q]) for q in qids), sizes)
     hist = PixelHistogram(lo, hi, num_bins)
     for qid in qids:
-        hist.add(qid, loc_maps[qid], boxes[qid], size=lookup_size(sizes, qid))
+        hist.add(qid, as_loc_map(qid, loc_maps[qid], lookup_size(sizes, qid)), boxes[qid])
     return hist.result()

@@ -1,16 +1,14 @@
-"""Result tables (the paper's Table B layout, LCD, pixel metrics), per-object rows, run environment."""
+"""Result tables of an eval run (the paper's Table B layout, LCD, pixel metrics, time) and per-object rows.
+
+Writes ``table_b.md`` / ``table_b.csv``, ``report.md`` (every table) and ``per_object.csv``.
+"""
 
 from __future__ import annotations
 
-import os
-import platform
-import sys
+import csv
 from collections.abc import Sequence
-from importlib import metadata
 from pathlib import Path
 from typing import Any
-
-import torch
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.evaluation.engine import MethodResult
@@ -131,43 +129,28 @@ def per_object_rows(bench: Benchmark, results: Sequence[MethodResult]) -> list[d
     return rows
 
 
-def cpu_model() -> str | None:
-    """The CPU model name (Linux /proc/cpuinfo), else what ``platform`` says."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or None
+def result_tables(results: Sequence[MethodResult]) -> list[Table]:
+    """Table B, then the LCD, pixel and time tables (those that apply), in report order."""
+    tables = [table_b(results), lcd_table(results), pixel_table(results), timing_table(results)]
+    return [t for t in tables if t is not None]
 
 
-def environment() -> dict[str, Any]:
-    """Package versions and hardware, for ``metrics.json``."""
-    versions = {}
-    for pkg in (
-        "lcdicd_zoo",
-        "torch",
-        "torchvision",
-        "lightning",
-        "hydra-core",
-        "omegaconf",
-        "numpy",
-        "opencv-python-headless",
-        "scikit-learn",
-        "matplotlib",
-    ):
-        try:
-            versions[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            versions[pkg] = None
-    return {
-        "python": sys.version.split()[0],
-        "platform": platform.platform(),
-        "machine": platform.machine(),
-        "processor": cpu_model(),
-        "cpu_count": os.cpu_count(),
-        "torch_threads": torch.get_num_threads(),
-        "cuda": torch.cuda.get_device_name(0) if torch.cuda.is_available() else None,
-        "packages": versions,
-    }
+def report_text(tables: Sequence[Table]) -> str:
+    """``report.md``: every table's Markdown, separated by blank lines."""
+    return "\n\n".join(t.to_markdown() for t in tables) + "\n"
+
+
+def write_tables(tables: Sequence[Table], out_dir: Path) -> None:
+    """Table B (the first table) as ``table_b.md`` and ``table_b.csv``; all of them as ``report.md``."""
+    (out_dir / "table_b.md").write_text(tables[0].to_markdown() + "\n", encoding="utf-8")
+    (out_dir / "table_b.csv").write_text(tables[0].to_csv(), encoding="utf-8")
+    (out_dir / "report.md").write_text(report_text(tables), encoding="utf-8")
+
+
+def write_per_object(bench: Benchmark, results: Sequence[MethodResult], path: Path) -> None:
+    """``per_object.csv``: the rows of :func:`per_object_rows`."""
+    rows = per_object_rows(bench, results)
+    with path.open("w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["method"])
+        writer.writeheader()
+        writer.writerows(rows)

@@ -1,6 +1,6 @@
 """The paper's top-X,Y protocol: pool all queries' cells, select the top X %, score each changed object.
 
-Definitions (DESIGN.md §5):
+Definitions (see also docs/architecture.md):
 
 - T = number of cells of all evaluated queries together (see :mod:`.cells`).
 - K(X) = floor(X / 100 * T + 1/2), i.e. X % of T rounded half up, computed exactly (X is read as
@@ -210,7 +210,10 @@ class _Query:
 @dataclass
 class TopXAccumulator:
     """Streaming top-X evaluation: :meth:`add` one query's LoC map as it arrives (it is pooled to its
-    cell grid at once and dropped, so memory holds only cell grids and boxes), then :meth:`result`."""
+    cell grid at once and dropped, so memory holds only cell grids and boxes), then :meth:`result`.
+
+    Maps are validated by the caller (the engine, or :func:`evaluate_topx`) with
+    :func:`~lcdicd_zoo.evaluation.inputs.as_loc_map`; boxes are checked here."""
 
     cell_px: int = 10
     fractions: Sequence[float] = FRACTIONS
@@ -235,13 +238,11 @@ class TopXAccumulator:
         loc: Tensor,
         boxes: Tensor,
         *,
-        size: tuple[int, int] | None = None,
         annotation_ids: Sequence[int] | None = None,
     ) -> None:
-        """Validate and pool one query. ``size`` is the query's native (H, W), checked when given."""
+        """Pool one query's LoC map, validated by the caller (the engine): (H, W), floating, finite."""
         if query_id in self._queries:
             raise ProtocolInputError(f"query {query_id}: added twice")
-        loc = as_loc_map(query_id, loc, size)
         height, width = loc.shape
         b = as_boxes(query_id, boxes, height, width)
         ids: list[int | None] = [None] * b.shape[0] if annotation_ids is None else list(annotation_ids)
@@ -348,8 +349,9 @@ def evaluate_topx(
     """Top-X,Y accuracy of LoC maps (query id -> (H, W)) against boxes (query id -> (n, 4) xywh).
 
     Both mappings must have the same keys (an empty (0, 4) tensor for a query without changes; its
-    cells still join the pool). ``sizes`` (query id -> native (H, W)) enables the shape check. Maps
-    are read one at a time in id order, so a lazy Mapping keeps memory bounded.
+    cells still join the pool). Every map is validated (:func:`~.inputs.as_loc_map`); ``sizes``
+    (query id -> native (H, W)) adds the shape check. Maps are read one at a time in id order, so a
+    lazy Mapping keeps memory bounded.
     """
     qids = check_query_sets(loc_maps.keys(), boxes.keys())
     acc = TopXAccumulator(
@@ -362,7 +364,8 @@ def evaluate_topx(
     )
     for qid in qids:
         ids = None if annotation_ids is None else annotation_ids.get(qid)
-        acc.add(qid, loc_maps[qid], boxes[qid], size=lookup_size(sizes, qid), annotation_ids=ids)
+        loc = as_loc_map(qid, loc_maps[qid], lookup_size(sizes, qid))
+        acc.add(qid, loc, boxes[qid], annotation_ids=ids)
     return acc.result()
 
 

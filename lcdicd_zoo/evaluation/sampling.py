@@ -1,10 +1,12 @@
-"""The per-query map database of the paper's protocol: the GT reference plus N - 1 sampled distractors.
+"""Per-query candidate sets of the paper's protocol: the GT reference plus N - 1 sampled distractors.
 
-Sampling rule for query q with GT reference g (both records of the benchmark):
+A query's candidates are the map images it may retrieve from (``Query.database_ids``; N is
+``eval.db_size``). Not to be confused with :mod:`lcdicd_zoo.retrieval.database`, the map's feature
+database. Sampling rule for query q with GT reference g (both records of the benchmark):
 
 - Eligible distractors: ``map`` images other than g that share a file name with neither q nor g
-  (the protocol never puts a query's own file in its database) and whose ``place`` is not the place
-  of q or of g, where those places are known. A map image whose place is None is eligible (an
+  (the protocol never puts a query's own file among its candidates) and whose ``place`` is not the
+  place of q or of g, where those places are known. A map image whose place is None is eligible (an
   unknown place, like the paper's random distractor images). With q's and g's places None, only the
   id and file-name rules apply.
 - N - 1 of them are drawn without replacement by ``numpy.random.default_rng`` seeded from
@@ -32,12 +34,13 @@ DB_SIZE = 100
 
 
 def _rng(seed: int, query_id: int) -> np.random.Generator:
+    # The "lcdicd-db" salt predates the module's name; changing it would change every sample.
     digest = hashlib.sha256(f"lcdicd-db/{int(seed)}/{int(query_id)}".encode()).digest()
     return np.random.default_rng(int.from_bytes(digest[:8], "little"))
 
 
-class DatabaseSampler:
-    """Samples per-query databases from one benchmark (map records indexed once, numpy per query)."""
+class CandidateSampler:
+    """Samples per-query candidate sets from one benchmark (map records indexed once, numpy per query)."""
 
     def __init__(self, bench: Benchmark, *, n: int | Literal["all"] = DB_SIZE, seed: int = 0) -> None:
         if n != "all" and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1):
@@ -59,7 +62,7 @@ class DatabaseSampler:
         return self._ids[ok]
 
     def __call__(self, query_id: int) -> list[int]:
-        """The database of ``query_id``: its GT reference id plus the sampled distractors, sorted."""
+        """The candidates of ``query_id``: its GT reference id plus the sampled distractors, sorted."""
         _, ref = self._records(query_id)
         pool = self.eligible(query_id)
         if self.n == "all":
@@ -94,22 +97,22 @@ class DatabaseSampler:
         return query, ref
 
 
-def sample_database(
+def sample_candidates(
     bench: Benchmark, query_id: int, *, n: int | Literal["all"] = DB_SIZE, seed: int = 0
 ) -> list[int]:
-    """Map image ids (sorted) of the database of one query: its GT reference plus N - 1 distractors."""
-    return DatabaseSampler(bench, n=n, seed=seed)(query_id)
+    """Map image ids (sorted) of one query's candidates: its GT reference plus N - 1 distractors."""
+    return CandidateSampler(bench, n=n, seed=seed)(query_id)
 
 
-def sample_databases(
+def sample_candidate_sets(
     bench: Benchmark,
     query_ids: Iterable[int] | None = None,
     *,
     n: int | Literal["all"] = DB_SIZE,
     seed: int = 0,
 ) -> dict[int, list[int]]:
-    """The database of every query (all ``query`` images by default); each as :func:`sample_database`."""
-    sampler = DatabaseSampler(bench, n=n, seed=seed)
+    """The candidates of every query (all ``query`` images by default); each as :func:`sample_candidates`."""
+    sampler = CandidateSampler(bench, n=n, seed=seed)
     qids = [im.id for im in bench.by_role("query")] if query_ids is None else list(query_ids)
     if not qids:
         raise ProtocolInputError("no queries to evaluate: the query set is empty")
