@@ -19,9 +19,10 @@ from pathlib import Path
 
 import torch
 
-from lcdicd_zoo.evaluation.database import DatabaseSampler
+from lcdicd_zoo.evaluation.inputs import as_loc_map
 from lcdicd_zoo.evaluation.lcd_metrics import lcd_metrics
 from lcdicd_zoo.evaluation.pixel_metrics import PixelHistogram
+from lcdicd_zoo.evaluation.sampling import CandidateSampler
 from lcdicd_zoo.evaluation.topx import TopXAccumulator
 
 
@@ -52,9 +53,10 @@ def bench_case(n: int, height: int, width: int, *, iou: bool = True) -> dict[str
     t_add = t_add_iou = t_range = t_hist = 0.0
     lo, hi = float("inf"), float("-inf")
     for qid, loc, boxes in _queries(n, height, width):
-        t_add += _timed(acc_cov.add, qid, loc, boxes, size=(height, width))[1]
+        loc, dt = _timed(as_loc_map, qid, loc, (height, width))  # once, as the engine does
+        t_add += dt + _timed(acc_cov.add, qid, loc, boxes)[1]
         if iou:
-            t_add_iou += _timed(acc_iou.add, qid, loc, boxes, size=(height, width))[1]
+            t_add_iou += _timed(acc_iou.add, qid, loc, boxes)[1]
         (a, b), dt = _timed(torch.aminmax, loc)  # pixel metrics, first (label-free) pass
         lo, hi, t_range = min(lo, float(a)), max(hi, float(b)), t_range + dt
     res, t_cov = _timed(acc_cov.result)
@@ -64,7 +66,7 @@ def bench_case(n: int, height: int, width: int, *, iou: bool = True) -> dict[str
         out["topx_iou_s"] = t_add_iou + t_iou
     hist = PixelHistogram(lo, hi)
     for qid, loc, boxes in _queries(n, height, width):  # second pass: the same maps again
-        t_hist += _timed(hist.add, qid, loc, boxes, size=(height, width))[1]
+        t_hist += _timed(hist.add, qid, loc, boxes)[1]  # the engine's second pass: maps already checked
     _, dt = _timed(hist.result)
     out["pixel_metrics_s"] = t_range + t_hist + dt
     out["total_cells"] = res.total_cells
@@ -84,7 +86,7 @@ def bench_db_and_lcd(n_queries: int = 1000, n_map: int = 3000) -> dict[str, floa
     pairs = [Pair(10**6 + q, 3 * (q % (n_map // 3))) for q in range(n_queries)]
     bench = make_benchmark(Path("."), {"name": "bench"}, images, [], [], pairs)
     t = time.perf_counter()
-    sampler = DatabaseSampler(bench, n=100, seed=0)
+    sampler = CandidateSampler(bench, n=100, seed=0)
     dbs = {q.id: sampler(q.id) for q in bench.by_role("query")}
     t_db = time.perf_counter() - t
     gen = torch.Generator().manual_seed(0)

@@ -16,7 +16,12 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import load_benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.evaluation.engine import EvalSettings, evaluate_method, sample_query_databases, select_queries
+from lcdicd_zoo.evaluation.engine import (
+    EvalSettings,
+    evaluate_method,
+    sample_query_candidates,
+    select_queries,
+)
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
 from lcdicd_zoo.models.sanity.detector import OracleDetector, RandomDetector
 
@@ -95,8 +100,8 @@ class BadDetector(ChangeDetector):
 
 def _run(det: ChangeDetector, bench, settings: EvalSettings, name: str = "m"):
     queries = select_queries(bench, settings.max_queries, settings.seed)
-    dbs = sample_query_databases(bench, queries, settings)
-    return evaluate_method(name, det, bench, queries, dbs, settings, RunContext(), progress=False)
+    candidates = sample_query_candidates(bench, queries, settings)
+    return evaluate_method(name, det, bench, queries, candidates, settings, RunContext(), progress=False)
 
 
 @pytest.mark.parametrize(
