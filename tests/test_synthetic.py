@@ -183,9 +183,9 @@ def test_min_visible_size_rule(tiny_bench: Benchmark, tmp_path: Path) -> None:
     scfg = tiny(objects={"min_visible_area_frac": 0.02})
     for q in strict.by_role("query"):
         r = strict.image(strict.reference_of(q.id))
-        assert _annotated(strict, q.id) == pytest.approx(
-            _expected_changes(scfg, q.place, q.session, r.session)[0]
-        )
+        # Sorted (category, change, x0, y0, x1, y1) tuples with whole-pixel box edges: compared exactly.
+        # (Newer pytest.approx rejects tuples nested in a list; older ones compared them with == anyway.)
+        assert _annotated(strict, q.id) == _expected_changes(scfg, q.place, q.session, r.session)[0]
 
 
 # ------------------------------------------------------------------------------------ roles, pairs

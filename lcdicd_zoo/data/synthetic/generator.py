@@ -37,6 +37,7 @@ from lcdicd_zoo.data.format_v1 import (
     write_annotations,
     write_image,
 )
+from lcdicd_zoo.data.synthetic.assets import make_assets
 from lcdicd_zoo.data.synthetic.camera import warp_labels
 from lcdicd_zoo.data.synthetic.config import (
     CATEGORIES,
@@ -45,9 +46,10 @@ from lcdicd_zoo.data.synthetic.config import (
     SyntheticConfig,
     preset_name,
 )
+from lcdicd_zoo.data.synthetic.layout import sample_layout
 from lcdicd_zoo.data.synthetic.objects import CATEGORY_IDS, ObjectSpec
 from lcdicd_zoo.data.synthetic.render import Canvas, finish_view, render_canvas, view_homography
-from lcdicd_zoo.data.synthetic.scene import make_assets, make_world, sample_layout
+from lcdicd_zoo.data.synthetic.world import make_world
 
 # The 12 ordered (query, reference) season pairings. Consecutive entries have different query seasons,
 # so a place's few queries are different photographs.

@@ -7,30 +7,26 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from lcdicd_zoo.data.synthetic.assets import PlaceAssets, make_assets
+from lcdicd_zoo.data.synthetic.backdrop import apply_haze, draw_sky, draw_treeline
+from lcdicd_zoo.data.synthetic.buildings import draw_building
 from lcdicd_zoo.data.synthetic.camera import sample_homography, warp_image, warp_labels
 from lcdicd_zoo.data.synthetic.config import SyntheticConfig
+from lcdicd_zoo.data.synthetic.ground import draw_ground
+from lcdicd_zoo.data.synthetic.layout import PlaceLayout, sample_layout
 from lcdicd_zoo.data.synthetic.noise import Purpose, rng_for
 from lcdicd_zoo.data.synthetic.objects import DrawCtx, ObjectSpec, draw_object, object_shadows, slot_contents
 from lcdicd_zoo.data.synthetic.painter import Painter
-from lcdicd_zoo.data.synthetic.scene import (
-    PlaceAssets,
-    PlaceLayout,
+from lcdicd_zoo.data.synthetic.seasons import (
+    SESSION_CODE,
     SeasonCtx,
-    World,
-    apply_haze,
-    draw_building,
-    draw_fence,
-    draw_ground,
-    draw_hedge,
-    draw_prop,
-    draw_sky,
-    draw_tree,
-    draw_treeline,
-    make_assets,
-    make_world,
-    sample_layout,
+    photometric,
+    resolve_season,
+    sun_direction,
 )
-from lcdicd_zoo.data.synthetic.seasons import SESSION_CODE, photometric, resolve_season, sun_direction
+from lcdicd_zoo.data.synthetic.street_furniture import draw_fence, draw_prop
+from lcdicd_zoo.data.synthetic.vegetation import draw_hedge, draw_tree
+from lcdicd_zoo.data.synthetic.world import World, make_world
 
 _SHIFT = 4
 

@@ -1,8 +1,9 @@
-"""Season appearance: resolved per-session styles and the per-view photometric pipeline.
+"""Season appearance: resolved per-session styles, the renderer's session context, and photometry.
 
-The scene renderer reads the resolved :class:`SeasonStyle` (foliage, snow, sky, shadows); after the
-camera warp, :func:`photometric` applies exposure, contrast, white balance, saturation, vignetting,
-snowfall, blur and sensor noise in output-image space, then quantises to uint8.
+The scene renderer reads the resolved :class:`SeasonStyle` (foliage, snow, sky, shadows), with the
+sun side and the session's stream seed in a :class:`SeasonCtx`; after the camera warp,
+:func:`photometric` applies exposure, contrast, white balance, saturation, vignetting, snowfall, blur
+and sensor noise in output-image space, then quantises to uint8.
 """
 
 from __future__ import annotations
@@ -30,6 +31,16 @@ _UNIT_FIELDS = (
 # Blur sigmas are given for a 320-px-wide image and scaled with the width, so presets of different
 # resolution look equally sharp.
 BLUR_REFERENCE_WIDTH = 320.0
+
+
+@dataclasses.dataclass(frozen=True)
+class SeasonCtx:
+    """What the renderer needs to know about the session being drawn."""
+
+    name: str
+    style: SeasonStyle
+    sun: float  # +1 / -1: side to which shadows fall
+    rng_seed: tuple[int, ...]  # (seed, place, session code): base of per-element streams
 
 
 def resolve_season(cfg: SyntheticConfig, session: str) -> SeasonStyle:
