@@ -4,6 +4,7 @@
 #   python -m lcdicd_zoo list feature hydra.searchpath=[file:///path/to/my_conf]   # with your own options
 defaults:
   - common                   # seed, output_dir, hydra run / sweep folders
+  - override hydra/job_logging: none   # listing writes no log file
   - _self_
 
 list:

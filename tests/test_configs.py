@@ -43,3 +43,49 @@ def test_commands_have_their_configs() -> None:
     for command in COMMANDS.values():
         assert (Path(CONF) / f"{command.config_name}.yaml").is_file()
         compose(command.config_name)
+
+
+def test_model_configs_are_named_after_their_files() -> None:
+    """A model's ``name`` (its cache folder and ``train model=<name>``) is its config file's name."""
+    for path in sorted((CONF / "model").glob("*.yaml")):
+        cfg = compose("train", [f"model={path.stem}"])
+        assert cfg[path.stem].name == path.stem
+
+
+def test_list_prints_every_option_with_its_description(tmp_path: Path) -> None:
+    """``list`` reads the groups from the config search path: every shipped file, and a user's own
+    option added with hydra.searchpath, each with the first sentence of its header comment."""
+    import subprocess
+    import sys
+
+    from lcdicd_zoo.commands.list_options import GROUPS, description
+
+    assert (
+        description("# @package x\n# First sentence. Second.\n#   python -m x\nk: 1\n") == "First sentence."
+    )
+    assert description("k: 1  # not a header\n") == ""
+    mine = tmp_path / "myconf" / "feature"
+    mine.mkdir(parents=True)
+    (mine / "colorhist.yaml").write_text("# Colour histograms of each crop.\n_target_: x.Y\n")
+    r = subprocess.run(
+        [sys.executable, "-m", "lcdicd_zoo", "list", f"hydra.searchpath=[file://{tmp_path / 'myconf'}]"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    listed: dict[str, dict[str, str]] = {}
+    for line in r.stdout.splitlines():
+        if line.endswith("/") and not line.startswith(" "):
+            group = listed.setdefault(line[:-1], {})
+        elif line.startswith("  "):
+            option, _, text = line.strip().partition(" ")
+            group[option] = text.strip()
+    assert list(listed) == list(GROUPS)
+    for name in GROUPS:
+        shipped = {p.stem: description(p.read_text()) for p in (CONF / name).glob("*.yaml")}
+        assert all(shipped.values()), f"{name}: an option without a header comment"
+        assert {k: v for k, v in listed[name].items() if k in shipped} == shipped
+    assert listed["feature"]["colorhist"] == "Colour histograms of each crop."
+    assert not list(tmp_path.glob("*.log")) and not (tmp_path / "outputs").exists()  # listing writes nothing
+    bad = subprocess.run([sys.executable, "-m", "lcdicd_zoo", "list", "nosuch"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert bad.returncode == 2 and "no config group 'nosuch'" in bad.stderr

@@ -96,7 +96,7 @@ def context(tmp_path: Path, seed: int = 0, **trainer: object) -> RunContext:
 
 
 def _train_mse(net: ConvAutoencoder, bench) -> float:
-    from lcdicd_zoo.data.datamodule import to_tensor
+    from lcdicd_zoo.data.tensors import to_tensor
 
     x = torch.stack([to_tensor(bench.load_image(r), net.input_size) for r in bench.by_role("train")])
     with torch.no_grad():

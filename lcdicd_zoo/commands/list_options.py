@@ -10,8 +10,7 @@ from __future__ import annotations
 import importlib.resources
 from pathlib import Path
 
-from hydra.core.global_hydra import GlobalHydra
-from hydra.core.object_type import ObjectType
+from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from lcdicd_zoo.errors import ConfigError
@@ -57,27 +56,29 @@ def description(text: str) -> str:
     return joined if end < 0 else joined[: end + 1]
 
 
-def _read(source, group: str, option: str) -> str:
-    """The text of ``group/option.yaml`` in one Hydra config source (file:// or pkg://)."""
-    rel = f"{group}/{option}.yaml"
-    if source.scheme() == "file":
-        return (Path(source.path) / rel).read_text(encoding="utf-8")
-    if source.scheme() == "pkg":
-        return (
-            importlib.resources.files(source.path.replace("/", ".")).joinpath(rel).read_text(encoding="utf-8")
-        )
-    return ""
+def _group_files(schema: str, path: str, group: str) -> list:
+    """The ``*.yaml`` files of ``group`` in one config source of the run (file:// or pkg://)."""
+    if schema == "file":
+        folder = Path(path) / group
+    elif schema == "pkg":
+        folder = importlib.resources.files(path.replace("/", ".")).joinpath(group)
+    else:  # structured configs have no files
+        return []
+    return (
+        sorted((f for f in folder.iterdir() if f.name.endswith(".yaml")), key=lambda f: f.name)
+        if folder.is_dir()
+        else []
+    )
 
 
 def group_options(group: str) -> dict[str, str]:
-    """``{option: description}`` of one config group over the whole search path (first source wins)."""
-    loader = GlobalHydra.instance().config_loader()
+    """``{option: description}`` of one config group over the run's search path (first source wins)."""
     options: dict[str, str] = {}
-    for source in loader.get_sources():
-        if source.provider == "hydra" or not source.is_group(group):
+    for source in HydraConfig.get().runtime.config_sources:
+        if source.provider == "hydra":  # Hydra's own configs (hydra/launcher, ...)
             continue
-        for option in source.list(group, results_filter=ObjectType.CONFIG):
-            options.setdefault(option, description(_read(source, group, option)))
+        for f in _group_files(source.schema, source.path, group):
+            options.setdefault(f.name[: -len(".yaml")], description(f.read_text(encoding="utf-8")))
     return dict(sorted(options.items()))
 
 

@@ -17,14 +17,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any, TypedDict
 
-import cv2
 import lightning as L
-import numpy as np
 import torch
 from torch.utils.data import DataLoader, Dataset, Subset
 from torchvision import tv_tensors
 
 from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord
+from lcdicd_zoo.data.tensors import to_tensor
 
 
 class ImageSample(TypedDict):
@@ -40,15 +39,6 @@ class QuerySample(ImageSample):
     category_ids: torch.Tensor
     changes: list[str]
     annotation_ids: torch.Tensor
-
-
-def to_tensor(rgb: np.ndarray, image_size: Sequence[int] | None = None) -> torch.Tensor:
-    """RGB uint8 (H, W, 3) -> float (3, h, w) in [0, 1], resized (area interpolation) to (h, w) if given."""
-    if image_size is not None:
-        h, w = int(image_size[0]), int(image_size[1])
-        if rgb.shape[:2] != (h, w):
-            rgb = cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA)
-    return torch.from_numpy(np.ascontiguousarray(rgb)).permute(2, 0, 1).float().div_(255.0)
 
 
 class ImageDataset(Dataset):

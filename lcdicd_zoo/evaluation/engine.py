@@ -23,8 +23,8 @@ import torch
 from tqdm.auto import tqdm
 
 from lcdicd_zoo.context import RunContext
-from lcdicd_zoo.data.datamodule import to_tensor
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Query
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
 from lcdicd_zoo.evaluation.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics

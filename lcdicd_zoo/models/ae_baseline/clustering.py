@@ -17,8 +17,8 @@ import numpy as np
 import torch
 from sklearn.cluster import KMeans
 
-from lcdicd_zoo.data.datamodule import to_tensor
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 

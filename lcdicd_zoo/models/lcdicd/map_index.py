@@ -17,8 +17,8 @@ import torch
 from tqdm.auto import tqdm
 
 from lcdicd_zoo.configs import fingerprint
-from lcdicd_zoo.data.datamodule import to_tensor
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.proposals.grid import crop_boxes
 from lcdicd_zoo.retrieval.database import FeatureDatabase
