@@ -1,6 +1,6 @@
 """Benchmark format v1: a folder with ``annotations.json`` (COCO detection plus a few keys) and images.
 
-See DESIGN.md §4 and the README section "Benchmark format v1". Readers validate everything and raise
+See the README section "Benchmark format v1". Readers validate everything and raise
 :class:`FormatError` naming the file, the record and the field; nothing is skipped silently.
 """
 

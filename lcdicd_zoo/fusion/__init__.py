@@ -1,4 +1,4 @@
-"""OPR ranks -> pixel likelihood-of-change in box space (DESIGN §3.5), pooled over hypotheses (§3.6)."""
+"""OPR ranks -> pixel likelihood-of-change in box space (docs/architecture.md §6.5), pooled (§6.6)."""
 
 from lcdicd_zoo.fusion.pooling import MeanPooling, MinPooling
 from lcdicd_zoo.fusion.rank_fusion import (

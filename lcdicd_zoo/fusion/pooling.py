@@ -1,4 +1,4 @@
-"""Pixel-wise pooling of the Y hypotheses' LoC maps into one (DESIGN §3.6): (Y, H, W) -> (H, W)."""
+"""Pixel-wise pooling of the Y hypotheses' LoC maps: (Y, H, W) -> (H, W) (docs/architecture.md §6.6)."""
 
 from __future__ import annotations
 

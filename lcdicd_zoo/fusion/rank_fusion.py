@@ -1,4 +1,6 @@
-"""Pixel-wise rank fusion in box space (DESIGN §3.5): (n, 4) query boxes, (Y, n) ranks -> (Y, H, W) LoC.
+"""Pixel-wise rank fusion in box space: (n, 4) query boxes, (Y, n) ranks -> (Y, H, W) LoC.
+
+The rules are those of docs/architecture.md §6.5.
 
 Every pixel statistic is a sum of per-box values over the boxes covering the pixel, so it is built
 with a 2-D difference array (+v / -v at the four corners of each box's pixel range) and two cumulative

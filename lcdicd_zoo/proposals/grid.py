@@ -22,8 +22,8 @@ def _boxes(rows: list[list[float]]) -> Tensor:
 
 @dataclass(frozen=True)
 class Grid5Proposals:
-    """The full image plus five 2/3-size boxes (paper §3.1): centre, top-left, top-right, bottom-left,
-    bottom-right, in that order — six OPRs ("a size-six BoLF")."""
+    """The full image plus five 2/3-size boxes (docs/architecture.md §6.1): centre, top-left,
+    top-right, bottom-left, bottom-right, in that order — six OPRs ("a size-six BoLF")."""
 
     num_boxes: ClassVar[int] = 6
 

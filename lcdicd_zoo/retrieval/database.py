@@ -1,5 +1,5 @@
 """The map's feature database and the per-query LCD-ICD search: NBNN hypotheses and their part ranks
-from one distance matrix (DESIGN §3.3, §3.4, §3.6)."""
+from one distance matrix (docs/architecture.md §6.3, §6.4)."""
 
 from __future__ import annotations
 

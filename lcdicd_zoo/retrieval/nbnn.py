@@ -1,4 +1,4 @@
-"""The one distance matrix per query, NBNN image scores from it, and the top-Y hypotheses (DESIGN §3.3).
+"""One distance matrix per query, NBNN image scores from it, the top-Y hypotheses (docs/architecture.md §6.3).
 
 Layout: a query has ``n_q`` part features (row 0 = the full image); the database holds ``M`` images
 with ``n`` part slots each, ``(M, n, D)``. Everything downstream of :func:`part_distances` reads its

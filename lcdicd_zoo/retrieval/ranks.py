@@ -1,4 +1,4 @@
-"""Per-part rank values of hypotheses, counted on the one distance matrix (DESIGN §3.4).
+"""Per-part rank values of hypotheses, counted on the one distance matrix (architecture §6.4).
 
 For query part ``j`` all ``M * n`` database entries form one rank list ordered by distance. The rank of
 an entry is ``1 + #(entries strictly closer)``, so tied entries share the best position (competition
