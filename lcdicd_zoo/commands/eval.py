@@ -33,6 +33,7 @@ from lcdicd_zoo.evaluation.engine import (
 from lcdicd_zoo.evaluation.figures import write_figures
 from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
 from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
+from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
 
@@ -99,12 +100,14 @@ def build_method(cfg: DictConfig, name: str) -> ChangeDetector:
 def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name: str) -> RunContext:
     """What method ``name``'s ``prepare`` gets: seed, device, its artefact folder, how to train what is
     missing (whether, with which Trainer) and the model / feature cache root."""
+    trainer = to_plain(cfg.trainer)
+    trainer_kwargs(trainer, 1)  # a bad trainer key fails before any work, not after a method has trained
     return RunContext(
         seed=settings.seed,
         device=str(cfg.eval.device),
         work_dir=out_dir / "artefacts" / name,
         train_missing=bool(cfg.eval.train_missing),
-        trainer=to_plain(cfg.trainer),
+        trainer=trainer,
         cache_dir=cfg.cache_dir,
     )
 
@@ -116,6 +119,7 @@ def build(cfg: DictConfig) -> EvalPlan:
     out_dir.mkdir(parents=True, exist_ok=True)
     detectors = {n: build_method(cfg, n) for n in method_names(cfg)}
     settings = settings_from(cfg)
+    contexts = {n: prepare_context(cfg, settings, out_dir, n) for n in detectors}
     t_start = time.perf_counter()
     bench, report = load_from_config(cfg.data, progress=bool(cfg.eval.progress))
     t_eval = time.perf_counter()
@@ -128,7 +132,6 @@ def build(cfg: DictConfig) -> EvalPlan:
         settings.db_size,
         settings.setting,
     )
-    contexts = {n: prepare_context(cfg, settings, out_dir, n) for n in detectors}
     return EvalPlan(
         out_dir=out_dir,
         settings=settings,

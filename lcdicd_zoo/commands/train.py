@@ -15,6 +15,7 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.training import fit_and_publish
+from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
 
@@ -22,6 +23,7 @@ log = logging.getLogger(__name__)
 def run(cfg: DictConfig) -> dict:
     name = HydraConfig.get().runtime.choices["model"]  # the model/ option; its config sits under <name>.*
     model = instantiate(cfg[name])
+    trainer_kwargs(to_plain(cfg.trainer), model.max_epochs)  # a bad trainer key fails before any work
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     bench, _ = load_from_config(cfg.data, progress=True)

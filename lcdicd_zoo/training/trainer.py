@@ -2,8 +2,9 @@
 
 Every key of ``trainer`` is passed to ``lightning.Trainer`` unchanged. The epoch budget is the
 model's own (``generic_ae.max_epochs``, ``ae_baseline.max_epochs``: its LR schedule is annealed over
-it), so ``trainer.max_epochs`` is refused like the keys we set ourselves: a CSV logger (and
-TensorBoard when installed), a ModelCheckpoint with ``last.ckpt``, and ``default_root_dir``.
+it), so ``trainer.max_epochs`` must stay null; any other value is refused, like the keys we set
+ourselves: a CSV logger (and TensorBoard when installed), a ModelCheckpoint with ``last.ckpt``, and
+``default_root_dir``. Commands call :func:`trainer_kwargs` before any work, so a bad key fails first.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ QUIET_LOGGERS = ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.util
 
 def trainer_kwargs(trainer_cfg: Mapping[str, Any], max_epochs: int) -> dict[str, Any]:
     kwargs = dict(trainer_cfg)
+    if kwargs.get("max_epochs", 0) is None:  # the config's placeholder: the model's budget applies
+        del kwargs["max_epochs"]
     clash = sorted(set(kwargs) & set(RESERVED))
     if clash == ["max_epochs"]:
         raise ConfigError(

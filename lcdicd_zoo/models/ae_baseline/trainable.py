@@ -91,13 +91,17 @@ class AEBaselineTrainable:
     # ------------------------------------------------------------------ Trainable
     def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
         desc = self.descriptor_model()
+        if desc is None:
+            desc_key = None
+        elif desc.checkpoint:  # a given model: its folder (content hashing of given files is not done yet)
+            desc_key = str(Path(desc.checkpoint).expanduser())
+        else:  # the generic AE's own cache key: a change of its config retrains the baseline
+            desc_key = cache_entry(desc, bench, context).key
         return {
             "k": self.k,
             "variant": self.variant,
             "descriptor": self.descriptor,
-            "descriptor_model": cache_entry(desc, bench, context).key
-            if desc is not None and not desc.checkpoint
-            else (str(desc.checkpoint) if desc is not None else None),
+            "descriptor_model": desc_key,
             "kmeans": self.kmeans,
             "module": to_plain(self.module),
             "max_epochs": self.max_epochs,
@@ -138,8 +142,8 @@ class AEBaselineTrainable:
                 for c in range(self.k)
             ]
             offset += self.k
-        fast = bool(context.trainer.get("fast_dev_run"))
-        total_fit, exporting = 0.0, True
+        exporting = not context.trainer.get("fast_dev_run")
+        total_fit = 0.0
         for name, ae_index, c, ids in tqdm(jobs, desc=f"{self.name}: {len(jobs)} cluster AEs", unit="AE"):
             L.seed_everything(context.seed + ae_index, workers=True)  # each AE its own seed: order-free
             loader = DataLoader(
@@ -155,7 +159,7 @@ class AEBaselineTrainable:
                 self.max_epochs, progress=self.inner_progress,
             )  # fmt: skip
             total_fit += seconds
-            exporting = not fast and trainer.is_global_zero
+            exporting = exporting and trainer.is_global_zero
             if exporting:
                 export_weights(
                     module.net.cpu(),
