@@ -22,3 +22,4 @@ class RunContext:
     train_missing: bool = True  # train a missing model instead of failing
     trainer: dict[str, Any] = field(default_factory=dict)
     cache_dir: str | None = None
+    on_mismatch: str = "rebuild"  # a damaged cache entry: rebuild it, or refuse (``cache_on_mismatch``)

@@ -9,3 +9,7 @@ class UserError(Exception):
 
 class ConfigError(UserError, ValueError):
     """A configuration value that cannot be used."""
+
+
+class CacheError(UserError):
+    """A cache entry that cannot be used as it is (damaged, and ``cache_on_mismatch=refuse``)."""

@@ -18,7 +18,7 @@ log = logging.getLogger(__name__)
 def run(cfg: DictConfig) -> dict:
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    bench, report = load_from_config(cfg.data, progress=True)
+    bench, report = load_from_config(cfg.data, progress=True, on_mismatch=str(cfg.cache_on_mismatch))
     how = (
         f"generated in {report.seconds:.1f} s"
         if report.generated

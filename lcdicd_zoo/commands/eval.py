@@ -109,6 +109,7 @@ def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name
         train_missing=bool(cfg.eval.train_missing),
         trainer=trainer,
         cache_dir=cfg.cache_dir,
+        on_mismatch=str(cfg.cache_on_mismatch),
     )
 
 
@@ -121,7 +122,9 @@ def build(cfg: DictConfig) -> EvalPlan:
     settings = settings_from(cfg)
     contexts = {n: prepare_context(cfg, settings, out_dir, n) for n in detectors}
     t_start = time.perf_counter()
-    bench, report = load_from_config(cfg.data, progress=bool(cfg.eval.progress))
+    bench, report = load_from_config(
+        cfg.data, progress=bool(cfg.eval.progress), on_mismatch=str(cfg.cache_on_mismatch)
+    )
     t_eval = time.perf_counter()
     queries = select_queries(bench, settings.max_queries, settings.seed)
     candidates = sample_query_candidates(bench, queries, settings)

@@ -26,9 +26,13 @@ def run(cfg: DictConfig) -> dict:
     trainer_kwargs(to_plain(cfg.trainer), model.max_epochs)  # a bad trainer key fails before any work
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    bench, _ = load_from_config(cfg.data, progress=True)
+    bench, _ = load_from_config(cfg.data, progress=True, on_mismatch=str(cfg.cache_on_mismatch))
     context = RunContext(
-        seed=int(cfg.seed), work_dir=out_dir, trainer=to_plain(cfg.trainer), cache_dir=cfg.cache_dir
+        seed=int(cfg.seed),
+        work_dir=out_dir,
+        trainer=to_plain(cfg.trainer),
+        cache_dir=cfg.cache_dir,
+        on_mismatch=str(cfg.cache_on_mismatch),
     )
     folder = fit_and_publish(model, bench, context, out_dir)
     result = {"model": name, "exported_to": str(folder) if folder else None, "run_dir": str(out_dir)}

@@ -85,6 +85,8 @@ class Benchmark:
     categories: list[Category]
     annotations: list[Annotation]
     pairs: list[Pair]
+    #: hash of annotations.json and every image file (set by :func:`lcdicd_zoo.data.content.content_digest`)
+    digest: str | None = field(default=None, init=False, repr=False)
     _by_id: dict[int, ImageRecord] = field(init=False, repr=False)
     _ann_by_image: dict[int, list[Annotation]] = field(init=False, repr=False)
     _ref_of: dict[int, int] = field(init=False, repr=False)

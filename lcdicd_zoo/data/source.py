@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import logging
 import os
-import shutil
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -12,8 +11,10 @@ from pathlib import Path
 from typing import Any
 
 from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.data.content import content_digest, index_for
 from lcdicd_zoo.data.format_v1 import Benchmark, load_benchmark, write_benchmark
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.store import StatIndex, clean_stale, obtain
 
 log = logging.getLogger(__name__)
 
@@ -53,7 +54,9 @@ def synthetic_root(data_cfg: Mapping[str, Any]) -> Path:
     return cache_dir_of(data_cfg) / "synthetic" / f"{preset}-{cfg.config_hash()}"
 
 
-def _load_synthetic(data_cfg: Mapping[str, Any], progress: bool) -> tuple[Benchmark, LoadReport]:
+def _load_synthetic(
+    data_cfg: Mapping[str, Any], progress: bool, on_mismatch: str
+) -> tuple[Benchmark, LoadReport]:
     from lcdicd_zoo.data.synthetic import SyntheticConfig, generate_benchmark
 
     try:
@@ -61,36 +64,55 @@ def _load_synthetic(data_cfg: Mapping[str, Any], progress: bool) -> tuple[Benchm
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"data.generator: {exc}") from exc
     root = synthetic_root(data_cfg)
-    t0 = time.perf_counter()
-    if root.is_dir():
-        log.info("synthetic benchmark: using cache %s", root)
-        bench = load_benchmark(root)
-        return bench, LoadReport("synthetic", root, False, time.perf_counter() - t0)
-    # Generate next to the final folder and rename: a crash never leaves a half-written cache entry.
-    tmp = root.with_name(f"{root.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    log.info("synthetic benchmark: generating into %s", root)
-    try:
+    index = index_for(root, cache_dir_of(data_cfg))
+    seconds: list[float] = []
+
+    def build(tmp: Path) -> dict[str, Any]:
+        log.info("synthetic benchmark: generating into %s", root)
+        t0 = time.perf_counter()
         generate_benchmark(gen_cfg, tmp, progress=progress, workers=int(data_cfg.get("workers") or 1))
-        seconds = time.perf_counter() - t0
-        try:
-            tmp.rename(root)
-        except OSError:
-            if not root.is_dir():  # another process may have finished the same entry first
-                raise
-            shutil.rmtree(tmp, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        seconds.append(time.perf_counter() - t0)
+        return {"kind": "synthetic_benchmark", "preset": str(data_cfg.get("preset") or "custom")}
+
+    t0 = time.perf_counter()
+    clean_stale(root.parent)  # temporaries of killed generations (of any preset)
+    obtain(
+        root,
+        build,
+        expected={"config_hash": gen_cfg.config_hash()},
+        on_mismatch=on_mismatch,
+        what="synthetic benchmark",
+        hasher=index.digest,
+    )
+    _save(index)
+    if not seconds:
+        log.info("synthetic benchmark: using cache %s", root)
     bench = load_benchmark(root)
-    return bench, LoadReport("synthetic", root, True, seconds)
+    content_digest(bench, cache_dir_of(data_cfg))
+    if seconds:
+        return bench, LoadReport("synthetic", root, True, seconds[0])
+    return bench, LoadReport("synthetic", root, False, time.perf_counter() - t0)
 
 
-def load_from_config(data_cfg: Mapping[str, Any], *, progress: bool = False) -> tuple[Benchmark, LoadReport]:
-    """Load the benchmark the ``data`` config names; export it when ``data.export_dir`` is set."""
+def _save(index: StatIndex) -> None:
+    try:
+        index.save()
+    except OSError:
+        pass  # a read-only cache: the index only saves time
+
+
+def load_from_config(
+    data_cfg: Mapping[str, Any], *, progress: bool = False, on_mismatch: str = "rebuild"
+) -> tuple[Benchmark, LoadReport]:
+    """Load the benchmark the ``data`` config names; export it when ``data.export_dir`` is set.
+
+    A cached synthetic benchmark is verified against its manifest (every file's sha256); a damaged
+    one is regenerated, or refused with ``on_mismatch="refuse"``. Either way the benchmark's content
+    hash (:func:`lcdicd_zoo.data.content.content_digest`) is computed here, once.
+    """
     kind = data_cfg.get("kind")
     if kind == "synthetic":
-        bench, report = _load_synthetic(data_cfg, progress)
+        bench, report = _load_synthetic(data_cfg, progress, on_mismatch)
     elif kind == "folder":
         root = data_cfg.get("root")
         if not root:
@@ -99,6 +121,7 @@ def load_from_config(data_cfg: Mapping[str, Any], *, progress: bool = False) -> 
             )
         t0 = time.perf_counter()
         bench = load_benchmark(Path(root).expanduser(), check_images=bool(data_cfg.get("check_images", True)))
+        content_digest(bench, cache_dir_of(data_cfg))
         report = LoadReport("folder", bench.root, False, time.perf_counter() - t0)
     else:
         raise ConfigError(f"data.kind must be 'synthetic' or 'folder', got {kind!r}")

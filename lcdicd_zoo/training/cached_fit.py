@@ -4,7 +4,8 @@ A trainable model is any object with the :class:`Trainable` shape, built by ``hy
 from ``conf/model/<name>.yaml``. ``train model=<name>`` calls :func:`fit_and_publish`; everything that
 needs trained weights at eval time calls :func:`find_or_fit` with the same object, so both agree on
 the cache entry: ``<cache>/models/<name>/<key>/`` where the key hashes the benchmark's content, the
-model's own :meth:`Trainable.key`, the weight-changing Trainer settings and the seed.
+model's own :meth:`Trainable.key`, the weight-changing Trainer settings and the seed. Both go through
+:func:`lcdicd_zoo.store.obtain`: verified on load, one builder per key, resumable (§4, §9).
 """
 
 from __future__ import annotations
@@ -19,14 +20,8 @@ from lightning.pytorch.utilities import rank_zero_only
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import UserError
-from lcdicd_zoo.training.cache import (
-    CacheEntry,
-    benchmark_fingerprint,
-    cache_root,
-    config_key,
-    publish,
-    read_manifest,
-)
+from lcdicd_zoo.store import obtain, verify_entry
+from lcdicd_zoo.training.cache import CacheEntry, benchmark_fingerprint, cache_root, check_given, config_key
 
 log = logging.getLogger(__name__)
 
@@ -44,10 +39,13 @@ class Trainable(Protocol):
         """Everything the weights depend on besides the benchmark, the seed and the Trainer (JSON-able)."""
         ...
 
-    def fit(self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path) -> dict[str, Any] | None:
+    def fit(
+        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
+    ) -> dict[str, Any] | None:
         """Train, seeded from ``context.seed``; write the exported files into ``out``; return the
         manifest's fields, or None when there is nothing to publish (``fast_dev_run``, or a DDP rank
-        other than 0). Logs and Lightning checkpoints go under ``run_dir``."""
+        other than 0). Logs go under ``run_dir``; Lightning checkpoints under ``checkpoints``, where a
+        fit finds the ``last.ckpt`` of a killed run and resumes from it."""
         ...
 
 
@@ -55,7 +53,7 @@ def cache_entry(model: Trainable, bench: Benchmark, context: RunContext) -> Cach
     trainer = {k: v for k, v in sorted(context.trainer.items()) if k not in DISPLAY_KEYS}
     payload = {
         "model": model.name,
-        "benchmark": benchmark_fingerprint(bench),
+        "benchmark": benchmark_fingerprint(bench, context.cache_dir),
         "seed": int(context.seed),
         "trainer": trainer,
         **model.key(bench, context),
@@ -63,55 +61,73 @@ def cache_entry(model: Trainable, bench: Benchmark, context: RunContext) -> Cach
     return CacheEntry(cache_root(context.cache_dir) / "models" / model.name / config_key(payload), payload)
 
 
-def fit_and_publish(model: Trainable, bench: Benchmark, context: RunContext, run_dir: Path) -> Path | None:
-    """Fit ``model`` now and publish it as its cache entry: the entry's folder, or None (none)."""
+def _obtain(model: Trainable, bench: Benchmark, context: RunContext, run_dir: Path, may_build) -> Path | None:
     entry = cache_entry(model, bench, context)
-    tmp = entry.folder.with_name(entry.folder.name + ".tmp")
-    is_zero = rank_zero_only.rank == 0  # under DDP every rank fits; only rank 0 writes the export
-    if is_zero:
-        shutil.rmtree(tmp, ignore_errors=True)
-    manifest = model.fit(bench, context, tmp, run_dir)
-    if manifest is None or not is_zero:
-        if is_zero:
-            log.info("%s: nothing exported (trainer.fast_dev_run)", model.name)
-            shutil.rmtree(tmp, ignore_errors=True)
-        return None
-    publish(
-        tmp,
+    is_zero = rank_zero_only.rank == 0  # under DDP every rank fits; only rank 0 locks and publishes
+
+    def build(out: Path) -> dict[str, Any] | None:
+        manifest = model.fit(bench, context, out, run_dir, entry.partial)
+        if is_zero and entry.partial.exists():  # a finished fit: its checkpoints go to its run folder
+            if manifest is not None and not (run_dir / "checkpoints").exists():
+                run_dir.mkdir(parents=True, exist_ok=True)
+                shutil.move(str(entry.partial), str(run_dir / "checkpoints"))
+            shutil.rmtree(entry.partial, ignore_errors=True)
+        if manifest is None:
+            if is_zero:
+                log.info("%s: nothing exported (trainer.fast_dev_run)", model.name)
+            return None
+        return {"model": model.name, **manifest, "run_dir": str(run_dir)}
+
+    return obtain(
         entry.folder,
-        {"model": model.name, "key": entry.payload, **manifest, "run_dir": str(run_dir)},
-        run_dir,
+        build,
+        expected={"key": entry.payload},
+        on_mismatch=context.on_mismatch,
+        what=f"{model.name} model",
+        may_build=may_build,
+        lock=is_zero,
     )
-    log.info("%s: exported to %s", model.name, entry.folder)
-    return entry.folder
+
+
+def fit_and_publish(model: Trainable, bench: Benchmark, context: RunContext, run_dir: Path) -> Path | None:
+    """``train model=<name>``: fit ``model`` and publish it as its cache entry; the entry's folder, or None
+    (nothing exported). An entry that is already there and verifies is returned as it is (the key fixes
+    the weights: training again would give the same ones)."""
+    entry = cache_entry(model, bench, context)
+    if rank_zero_only.rank == 0 and verify_entry(entry.folder, {"key": entry.payload}).ok:
+        log.info("%s: already trained for this benchmark and config: %s", model.name, entry.folder)
+        return entry.folder
+    folder = _obtain(model, bench, context, run_dir, may_build=None)
+    if folder is not None:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "exported_to.txt").write_text(f"{folder}\n", encoding="utf-8")
+        log.info("%s: exported to %s", model.name, folder)
+    return folder
 
 
 def find_or_fit(model: Trainable, bench: Benchmark, context: RunContext) -> Path:
     """The folder of ``model`` trained on ``bench``: its ``checkpoint``, the cache, or trained now."""
     if model.checkpoint:
         folder = Path(model.checkpoint).expanduser()
-        if read_manifest(folder) is None:
-            raise UserError(
-                f"{model.name}.checkpoint={folder}: no manifest.json there (not an exported model)"
-            )
+        check_given(folder, f"{model.name}.checkpoint")
         return folder
     entry = cache_entry(model, bench, context)
-    if read_manifest(entry.folder) is not None:
-        return entry.folder
-    if not context.train_missing:
-        raise UserError(
-            f"no {model.name} trained for this benchmark and config (looked in {entry.folder}); run "
-            f"`python -m lcdicd_zoo train model={model.name}` with the same data and {model.name}.* "
-            "overrides, "
-            "or allow eval.train_missing=true"
+
+    def may_build() -> None:
+        if not context.train_missing:
+            raise UserError(
+                f"no {model.name} trained for this benchmark and config (looked in {entry.folder}); run "
+                f"`python -m lcdicd_zoo train model={model.name}` with the same data and {model.name}.* "
+                "overrides, or allow eval.train_missing=true"
+            )
+        log.info(
+            "%s: not trained for this benchmark and config yet; training it now (cached in %s)",
+            model.name,
+            entry.folder,
         )
-    log.info(
-        "%s: not trained for this benchmark and config yet; training it now (cached in %s)",
-        model.name,
-        entry.folder,
-    )
+
     run_dir = (context.work_dir or Path("lcdicd_training")) / model.name
-    folder = fit_and_publish(model, bench, context, run_dir)
+    folder = _obtain(model, bench, context, run_dir, may_build)
     if folder is None:
         raise UserError(
             f"{model.name}: trainer.fast_dev_run=true trains no usable model; eval needs a real one"

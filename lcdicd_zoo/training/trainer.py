@@ -5,6 +5,8 @@ model's own (``generic_ae.max_epochs``, ``ae_baseline.max_epochs``: its LR sched
 it), so ``trainer.max_epochs`` must stay null; any other value is refused, like the keys we set
 ourselves: a CSV logger (and TensorBoard when installed), a ModelCheckpoint with ``last.ckpt``, and
 ``default_root_dir``. Commands call :func:`trainer_kwargs` before any work, so a bad key fails first.
+A fit whose checkpoint folder holds a ``last.ckpt`` (a killed run's) resumes from it
+(:mod:`lcdicd_zoo.training.resume`).
 """
 
 from __future__ import annotations
@@ -22,8 +24,11 @@ from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from torch.utils.data import DataLoader
 
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.training.resume import RandomStateCheckpoint, last_checkpoint
 
 RESERVED = ("logger", "callbacks", "default_root_dir", "enable_checkpointing", "max_epochs")
+log = logging.getLogger(__name__)
+
 QUIET_LOGGERS = ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.seed")
 
 
@@ -52,8 +57,10 @@ def build_trainer(
     *,
     monitor: str | None = "val/loss",
     progress: bool | None = None,
+    checkpoint_dir: Path | None = None,
 ) -> L.Trainer:
-    """``progress=False`` (one of many small fits) also hides the model summary unless the config sets it."""
+    """``progress=False`` (one of many small fits) also hides the model summary unless the config sets it.
+    Checkpoints go to ``checkpoint_dir`` (default ``root_dir/checkpoints``)."""
     kwargs = trainer_kwargs(trainer_cfg, max_epochs)
     if progress is not None:
         kwargs["enable_progress_bar"] = progress
@@ -64,7 +71,7 @@ def build_trainer(
     if importlib.util.find_spec("tensorboard") is not None:
         loggers.append(TensorBoardLogger(save_dir=str(root_dir), name="tensorboard"))
     checkpoint = ModelCheckpoint(
-        dirpath=str(root_dir / "checkpoints"),
+        dirpath=str(checkpoint_dir or root_dir / "checkpoints"),
         filename="epoch{epoch:03d}",
         auto_insert_metric_name=False,
         monitor=monitor,
@@ -74,7 +81,7 @@ def build_trainer(
     return L.Trainer(
         default_root_dir=str(root_dir),
         logger=loggers,
-        callbacks=[checkpoint],
+        callbacks=[RandomStateCheckpoint(), checkpoint],
         enable_checkpointing=True,
         **kwargs,
     )
@@ -88,8 +95,12 @@ def fit(
     run_dir: Path,
     max_epochs: int,
     progress: bool | None = None,
+    checkpoint_dir: Path | None = None,
 ) -> tuple[L.Trainer, float]:
-    """One Lightning fit with the project's trainer; returns the trainer and the fit's seconds."""
+    """One Lightning fit with the project's trainer; returns the trainer and the fit's seconds.
+
+    With a ``last.ckpt`` in ``checkpoint_dir`` (a killed run's) the fit resumes from it.
+    """
     monitor = "val/loss" if val_loader is not None else "train/loss"
     # One of many small fits (a cluster's AE): keep Lightning's per-fit banner (devices, tips) quiet.
     quiet = [logging.getLogger(n) for n in QUIET_LOGGERS] if progress is False else []
@@ -97,9 +108,20 @@ def fit(
     for lg in quiet:
         lg.setLevel(logging.WARNING)
     try:
-        trainer = build_trainer(trainer_cfg, run_dir, max_epochs, monitor=monitor, progress=progress)
+        trainer = build_trainer(
+            trainer_cfg, run_dir, max_epochs, monitor=monitor, progress=progress,
+            checkpoint_dir=checkpoint_dir,
+        )  # fmt: skip
+        resume = last_checkpoint(checkpoint_dir) if not trainer_cfg.get("fast_dev_run") else None
+        if resume is not None:
+            log.info("resuming the fit from %s", resume)
         t0 = time.perf_counter()
-        trainer.fit(module, train_dataloaders=train_loader, val_dataloaders=val_loader)
+        trainer.fit(
+            module,
+            train_dataloaders=train_loader,
+            val_dataloaders=val_loader,
+            ckpt_path=str(resume) if resume is not None else None,
+        )
     finally:
         for lg, level in zip(quiet, levels, strict=True):
             lg.setLevel(level)

@@ -29,7 +29,7 @@ from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 from lcdicd_zoo.models.generic_ae.trainable import GenericAETrainable
 from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
 from lcdicd_zoo.training import cache_entry, find_or_fit, fit
-from lcdicd_zoo.training.cache import read_manifest
+from lcdicd_zoo.training.cache import check_given, config_key, read_manifest
 
 log = logging.getLogger(__name__)
 
@@ -93,8 +93,10 @@ class AEBaselineTrainable:
         desc = self.descriptor_model()
         if desc is None:
             desc_key = None
-        elif desc.checkpoint:  # a given model: its folder (content hashing of given files is not done yet)
-            desc_key = str(Path(desc.checkpoint).expanduser())
+        elif desc.checkpoint:  # a given model: the hashes of its files (or its folder, if none recorded)
+            folder = Path(desc.checkpoint).expanduser()
+            files = check_given(folder, f"{desc.name}.checkpoint").get("files")
+            desc_key = config_key(files) if files else str(folder)
         else:  # the generic AE's own cache key: a change of its config retrains the baseline
             desc_key = cache_entry(desc, bench, context).key
         return {
@@ -108,7 +110,9 @@ class AEBaselineTrainable:
             "batch_size": self.batch_size,
         }
 
-    def fit(self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path) -> dict[str, Any] | None:
+    def fit(
+        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
+    ) -> dict[str, Any] | None:
         net = self.descriptor_net(bench, context)  # may train the generic AE first (seeding itself)
         L.seed_everything(context.seed, workers=True)
         groups = session_groups(bench, self.variant)
@@ -157,6 +161,7 @@ class AEBaselineTrainable:
             trainer, seconds = fit(
                 module, loader, None, context.trainer, run_dir / "clusters" / f"{name}_{c:02d}",
                 self.max_epochs, progress=self.inner_progress,
+                checkpoint_dir=checkpoints / "clusters" / f"{name}_{c:02d}",
             )  # fmt: skip
             total_fit += seconds
             exporting = exporting and trainer.is_global_zero
@@ -184,16 +189,19 @@ class ClusteredAEs:
     def __init__(self, folder: Path, map_location: str = "cpu") -> None:
         manifest = read_manifest(folder)
         if manifest is None:
-            raise FileNotFoundError(f"{folder}: no manifest.json (not an exported ae_baseline)")
+            raise UserError(f"{folder}: no manifest.json (not an exported ae_baseline)")
         self.folder, self.manifest = folder, manifest
-        groups = sorted(manifest["groups"], key=lambda g: g["offset"])
-        nets = [load_network(folder / w, map_location) for g in groups for w in g["weights"]]
-        self.net = ClusteredAutoencoders(nets).eval()
-        #: map image id -> AE index over every group (a map image is in exactly one group)
-        self.ae_of_image = {
-            int(image_id): g["offset"] + int(cluster)
-            for g in groups
-            for image_id, cluster in g["members"].items()
-        }
-        #: (total AEs, D) every group's centroids in AE-index order, for nearest-centroid selection
-        self.centroids = np.concatenate([np.asarray(g["centroids"], dtype=np.float32) for g in groups])
+        try:
+            groups = sorted(manifest["groups"], key=lambda g: g["offset"])
+            weights = [folder / w for g in groups for w in g["weights"]]
+            #: map image id -> AE index over every group (a map image is in exactly one group)
+            self.ae_of_image = {
+                int(image_id): g["offset"] + int(cluster)
+                for g in groups
+                for image_id, cluster in g["members"].items()
+            }
+            #: (total AEs, D) every group's centroids in AE-index order, for nearest-centroid selection
+            self.centroids = np.concatenate([np.asarray(g["centroids"], dtype=np.float32) for g in groups])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise UserError(f"{folder}/manifest.json: not an exported ae_baseline ({exc!r})") from exc
+        self.net = ClusteredAutoencoders([load_network(w, map_location) for w in weights]).eval()

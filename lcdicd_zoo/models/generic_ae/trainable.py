@@ -62,7 +62,9 @@ class GenericAETrainable:
     def build_module(self, preview_dir: Path | None = None) -> GenericAE:
         return instantiate(self.module, preview_dir=str(preview_dir) if preview_dir is not None else None)
 
-    def fit(self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path) -> dict[str, Any] | None:
+    def fit(
+        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
+    ) -> dict[str, Any] | None:
         L.seed_everything(context.seed, workers=True)
         dm = BenchmarkDataModule(
             bench,
@@ -74,7 +76,10 @@ class GenericAETrainable:
         )
         module = self.build_module(run_dir / "previews")
         val = dm.val_dataloader() if dm.val_idx else None
-        trainer, seconds = fit(module, dm.train_dataloader(), val, context.trainer, run_dir, self.max_epochs)
+        trainer, seconds = fit(
+            module, dm.train_dataloader(), val, context.trainer, run_dir, self.max_epochs,
+            checkpoint_dir=checkpoints,
+        )  # fmt: skip
         if context.trainer.get("fast_dev_run") or not trainer.is_global_zero:
             return None
         export_weights(module.net.cpu(), out / WEIGHTS)

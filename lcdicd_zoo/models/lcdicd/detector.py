@@ -73,6 +73,7 @@ class LCDICDDetector(ChangeDetector):
             batch_images=self.batch_images,
             device=context.device,
             progress=self.progress,
+            on_mismatch=context.on_mismatch,
         )
         log.info(
             "lcdicd: map of %d images x %d parts x %d-d features (%s, %.1f s)",

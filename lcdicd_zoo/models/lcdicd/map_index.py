@@ -1,9 +1,11 @@
 """The map's bag-of-local-features: every map image's OPR features, computed once and cached on disk.
 
-Cache file: ``<cache>/features/<key>.pt`` with ``ids`` (M,) and ``feats`` (M, n, D) float32, where the
-key hashes the benchmark's content, the extractor's fingerprint (config and weights) and the
-proposal method's config (:func:`lcdicd_zoo.configs.fingerprint`), so a second ``eval`` does not
-re-encode the map and any change re-encodes it.
+Cache entry: ``<cache>/features/map-<key>/features.pt`` with ``ids`` (M,) and ``feats`` (M, n, D)
+float32, where the key hashes the benchmark's content (annotations and images), the extractor's
+fingerprint (config and weights) and the proposal method's config
+(:func:`lcdicd_zoo.configs.fingerprint`), so a second ``eval`` does not re-encode the map and any
+change re-encodes it. The entry's manifest records that payload and the file's sha256; it is verified
+on every load and built by one process at a time (:func:`lcdicd_zoo.store.obtain`).
 """
 
 from __future__ import annotations
@@ -19,10 +21,14 @@ from tqdm.auto import tqdm
 from lcdicd_zoo.configs import fingerprint
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
+from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.proposals.grid import crop_boxes
 from lcdicd_zoo.retrieval.database import FeatureDatabase
+from lcdicd_zoo.store import obtain
 from lcdicd_zoo.training.cache import benchmark_fingerprint, cache_root, config_key
+
+FEATURES = "features.pt"
 
 log = logging.getLogger(__name__)
 
@@ -75,17 +81,15 @@ def encode_images(
     return FeatureDatabase(torch.tensor(ids, dtype=torch.long), torch.stack([feats[i] for i in ids]).float())
 
 
-def map_cache_path(
+def map_cache_payload(
     bench: Benchmark, proposal: Proposal, extractor: FeatureExtractor, cache_dir: str | None
-) -> Path:
-    key = config_key(
-        {
-            "benchmark": benchmark_fingerprint(bench),
-            "feature": extractor.fingerprint(),
-            "proposal": fingerprint(proposal),
-        }
-    )
-    return cache_root(cache_dir) / "features" / f"map-{key}.pt"
+) -> dict:
+    """What the map's features depend on: the benchmark's content, the extractor and the proposals."""
+    return {
+        "benchmark": benchmark_fingerprint(bench, cache_dir),
+        "feature": extractor.fingerprint(),
+        "proposal": fingerprint(proposal),
+    }
 
 
 def map_database(
@@ -98,22 +102,39 @@ def map_database(
     batch_images: int = 16,
     device: str = "cpu",
     progress: bool = True,
+    on_mismatch: str = "rebuild",
 ) -> tuple[FeatureDatabase, bool]:
     """The map's feature database and whether it came from the cache."""
-    path = map_cache_path(bench, proposal, extractor, cache_dir)
     map_ids = [r.id for r in bench.by_role("map")]
-    if use_cache and path.is_file():
-        payload = torch.load(path, weights_only=True)
-        if payload["ids"].tolist() == sorted(map_ids):
-            log.info("lcdicd: map features from cache %s", path)
-            return FeatureDatabase(payload["ids"], payload["feats"]), True
-    db = encode_images(
-        bench, map_ids, proposal, extractor, batch_images=batch_images, device=device, progress=progress
-    )
-    if use_cache:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".tmp")
-        torch.save({"ids": db.ids, "feats": db.feats}, tmp)
-        tmp.replace(path)
-        log.info("lcdicd: map features cached in %s", path)
-    return db, False
+
+    def encode() -> FeatureDatabase:
+        return encode_images(
+            bench, map_ids, proposal, extractor, batch_images=batch_images, device=device, progress=progress
+        )
+
+    if not use_cache:
+        return encode(), False
+    payload = map_cache_payload(bench, proposal, extractor, cache_dir)
+    entry = cache_root(cache_dir) / "features" / f"map-{config_key(payload)}"  # the key hashes the payload
+    encoded: list[FeatureDatabase] = []
+
+    def build(tmp: Path) -> dict:
+        db = encode()
+        torch.save({"ids": db.ids, "feats": db.feats}, tmp / FEATURES)
+        encoded.append(db)
+        return {"kind": "map_features", "n_images": db.num_images, "n_parts": db.num_parts}
+
+    obtain(entry, build, expected={"key": payload}, on_mismatch=on_mismatch, what="map features")
+    if encoded:
+        log.info("lcdicd: map features cached in %s", entry)
+        return encoded[0], False
+    try:
+        data = torch.load(entry / FEATURES, weights_only=True)
+        db = FeatureDatabase(data["ids"], data["feats"])
+    except Exception as exc:  # noqa: BLE001 - verified bytes that do not load: report the file
+        name = type(exc).__name__
+        raise UserError(f"{entry / FEATURES}: not a readable map-feature file ({name})") from exc
+    if db.ids.tolist() != sorted(map_ids):
+        raise UserError(f"{entry / FEATURES}: holds other map images than this benchmark's")
+    log.info("lcdicd: map features from cache %s", entry)
+    return db, True
