@@ -4,20 +4,30 @@
 handed to Hydra unchanged (``--cfg job``, ``--help``, ``-m`` work). The command is also put in the
 environment (``LCDICD_ZOO_COMMAND``) because Lightning's DDP launcher re-runs ``python -m
 lcdicd_zoo.__main__ <overrides>`` for each worker, without the subcommand.
+
+The error contract: every failure that is the user's to fix (a :class:`~lcdicd_zoo.errors.UserError`,
+a Hydra composition error) prints one line ``error: ...`` to stderr, no traceback, and exits with
+status 2. The config is checked before Hydra creates the run folder
+(:mod:`lcdicd_zoo.commands.preflight`); a run that fails later without having written anything of its
+own leaves no run folder either (Hydra's ``.hydra/`` and log file are removed with it).
 """
 
 from __future__ import annotations
 
 import importlib
 import os
+import shutil
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NoReturn
 
 from lcdicd_zoo.errors import UserError
 
 COMMAND_ENV = "LCDICD_ZOO_COMMAND"
+STARTED = time.time() - 1.0  # folders modified since (a second of slack for coarse mtimes) are this run's
 
 
 @dataclass(frozen=True)
@@ -62,6 +72,12 @@ COMMANDS: dict[str, Command] = {
             "list the options of every config group (methods, models, proposals, ...) with a description",
         ),
         Command(
+            "export",
+            "lcdicd_zoo.commands.export:run",
+            "export",
+            "export a model (model=generic_ae | ae_baseline) or a feature as ONNX, checked against torch",
+        ),
+        Command(
             "zoo",
             "lcdicd_zoo.commands.zoo:run",
             "zoo",
@@ -100,15 +116,54 @@ def _load(target: str) -> Callable:
     return getattr(importlib.import_module(module), func)
 
 
+def _fail(exc: BaseException) -> NoReturn:
+    message = " ".join(str(exc).split("\n")).strip()
+    print(f"error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def _discard_empty_run() -> None:
+    """Remove the run folder Hydra made if the run wrote nothing but Hydra's own files into it."""
+    import logging
+
+    from hydra.core.hydra_config import HydraConfig
+
+    if not HydraConfig.initialized():
+        return
+    hc = HydraConfig.get()
+    out = Path(hc.runtime.output_dir).resolve()
+    for handler in list(logging.root.handlers):
+        if isinstance(handler, logging.FileHandler) and Path(handler.baseFilename).resolve().parent == out:
+            handler.close()
+            logging.root.removeHandler(handler)
+    own = [out / ".hydra" if hc.output_subdir else None, out / f"{hc.job.name}.log"]
+    others = [p for p in out.rglob("*") if p.is_file() and not any(o and o in (p, *p.parents) for o in own)]
+    if others:
+        return
+    touched = {f: f.stat().st_mtime >= STARTED for f in (out, *out.parents)}  # before removing changes them
+    for path in own:
+        if path is not None and path.is_dir():
+            shutil.rmtree(path, ignore_errors=True)
+        elif path is not None:
+            path.unlink(missing_ok=True)
+    cwd = Path.cwd().resolve()
+    for folder in sorted((p for p in out.rglob("*") if p.is_dir()), key=lambda p: -len(p.parts)):
+        folder.rmdir()
+    for folder in (out, *out.parents):
+        if folder == cwd or folder in cwd.parents or not touched[folder] or any(folder.iterdir()):
+            break
+        folder.rmdir()
+
+
 def _wrap(task: Callable) -> Callable:
-    """Turn a UserError from the task into one clear message and exit status 2."""
+    """Turn a UserError from the task into one clear message and exit status 2, leaving no empty run."""
 
     def run(cfg):  # noqa: ANN001 - Hydra passes a DictConfig
         try:
             return task(cfg)
         except UserError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            sys.exit(2)
+            _discard_empty_run()
+            _fail(exc)
 
     run.__name__ = task.__name__
     run.__module__ = task.__module__
@@ -118,8 +173,14 @@ def _wrap(task: Callable) -> Callable:
 def run_command(name: str, overrides: Sequence[str]) -> None:
     import hydra
 
+    from lcdicd_zoo.commands.preflight import preflight
+
     command = COMMANDS[name]
     os.environ[COMMAND_ENV] = name
+    try:
+        preflight(name, command.config_name, config_dir(), overrides)
+    except UserError as exc:
+        _fail(exc)
     sys.argv = [sys.argv[0], *overrides]
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
@@ -129,7 +190,9 @@ def run_command(name: str, overrides: Sequence[str]) -> None:
         app(_wrap(_load(command.target)))()
     except (HydraException, OmegaConfBaseException) as exc:
         # Hydra reports errors of the run itself; these come from paths it leaves bare (e.g. --help).
-        print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        from lcdicd_zoo.commands.preflight import one_line
+
+        print(f"error: {type(exc).__name__}: {one_line(exc)}", file=sys.stderr)
         sys.exit(2)
 
 

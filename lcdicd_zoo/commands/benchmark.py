@@ -11,11 +11,13 @@ from omegaconf import DictConfig, OmegaConf
 from lcdicd_zoo.data.preview import write_preview
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.data.summary import resolution_line, summarize
+from lcdicd_zoo.schema import validate
 
 log = logging.getLogger(__name__)
 
 
 def run(cfg: DictConfig) -> dict:
+    validate("benchmark", cfg)
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     bench, report = load_from_config(cfg.data, progress=True, on_mismatch=str(cfg.cache_on_mismatch))

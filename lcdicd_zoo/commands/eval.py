@@ -14,9 +14,11 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from lcdicd_zoo.commands.preflight import one_line
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
@@ -33,6 +35,7 @@ from lcdicd_zoo.evaluation.engine import (
 from lcdicd_zoo.evaluation.figures import write_figures
 from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
 from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
+from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
@@ -91,7 +94,10 @@ def build_method(cfg: DictConfig, name: str) -> ChangeDetector:
             f"unknown method {name!r} in methods=[...]; configured: {configured}. A method of your own needs "
             f"its config under method.{name} (e.g. +method@method.{name}={name})"
         )
-    detector = instantiate(cfg.method[name])
+    try:
+        detector = instantiate(cfg.method[name])
+    except InstantiationException as exc:
+        raise ConfigError(f"method.{name}: cannot be built: {one_line(exc)}") from None
     if not isinstance(detector, ChangeDetector):
         raise ConfigError(f"method.{name}._target_ built a {type(detector).__name__}, not a ChangeDetector")
     return detector
@@ -116,11 +122,12 @@ def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name
 def build(cfg: DictConfig) -> EvalPlan:
     """Check the config and build the methods (before any slow work), then load the benchmark and
     pick the queries and their candidates."""
+    validate("eval", cfg)  # every key's type and range, devices, paths, methods: before any work
     out_dir = Path(cfg.output_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     detectors = {n: build_method(cfg, n) for n in method_names(cfg)}
     settings = settings_from(cfg)
     contexts = {n: prepare_context(cfg, settings, out_dir, n) for n in detectors}
+    out_dir.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     bench, report = load_from_config(
         cfg.data, progress=bool(cfg.eval.progress), on_mismatch=str(cfg.cache_on_mismatch)

@@ -14,6 +14,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.schema import validate
 
 #: the component groups; ``list`` without a group prints these
 GROUPS = (
@@ -83,6 +84,7 @@ def group_options(group: str) -> dict[str, str]:
 
 
 def run(cfg: DictConfig) -> dict[str, dict[str, str]]:
+    validate("list", cfg)
     wanted = cfg.list.group
     groups = GROUPS if wanted is None else (str(wanted),)
     listing = {g: group_options(g) for g in groups}

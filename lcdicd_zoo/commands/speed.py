@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from omegaconf import DictConfig
 
+from lcdicd_zoo.schema import validate
 from lcdicd_zoo.speed import TABLE_HEADER, SpeedRow, SpeedSettings, describe, format_row, measure
 
 
 def run(cfg: DictConfig) -> list[SpeedRow]:
+    validate("speed", cfg)
     s = cfg.speed
     settings = SpeedSettings(
         dims=tuple(s.dims),

@@ -7,13 +7,17 @@ import logging
 from pathlib import Path
 
 from hydra.core.hydra_config import HydraConfig
+from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from lightning.pytorch.utilities import rank_zero_only
 from omegaconf import DictConfig
 
+from lcdicd_zoo.commands.preflight import one_line
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.source import load_from_config
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training import fit_and_publish
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
@@ -22,7 +26,11 @@ log = logging.getLogger(__name__)
 
 def run(cfg: DictConfig) -> dict:
     name = HydraConfig.get().runtime.choices["model"]  # the model/ option; its config sits under <name>.*
-    model = instantiate(cfg[name])
+    validate("train", cfg, model=name)
+    try:
+        model = instantiate(cfg[name])
+    except InstantiationException as exc:
+        raise ConfigError(f"{name}: cannot be built: {one_line(exc)}") from None
     trainer_kwargs(to_plain(cfg.trainer), model.max_epochs)  # a bad trainer key fails before any work
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

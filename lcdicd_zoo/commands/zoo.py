@@ -6,10 +6,12 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
+from lcdicd_zoo.schema import validate
 from lcdicd_zoo.zoo import load_cards, run_card, update_card, write_index
 
 
 def run(cfg: DictConfig) -> list[str]:
+    validate("zoo", cfg)
     root = Path(cfg.zoo.root).expanduser()
     names = list(cfg.zoo.cards) if cfg.zoo.cards is not None else None
     overrides = [str(o) for o in cfg.zoo.overrides]

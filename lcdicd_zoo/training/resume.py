@@ -1,42 +1,47 @@
 """Resuming a killed fit where it stopped, with the weights an uninterrupted fit would have given.
 
-Lightning's ``last.ckpt`` restores the weights, optimiser, LR schedule and epoch counter. What it does
-not restore is the global random state that the next epoch's shuffle draws from (the DataLoader draws
-its base seed and its permutation from torch's generator), so :class:`RandomStateCheckpoint` saves the
-torch, NumPy and Python random states in the checkpoint and puts them back at the start of the first
-resumed epoch, after everything that may draw while a Trainer starts up.
+The Trainer saves ``resume.ckpt`` at the end of every training epoch (Lightning's ``last.ckpt`` is
+only written with a new best one); resuming from it (``ckpt_path``) restores the weights, optimiser,
+LR schedule and epoch counter. What it does not restore is the random state the next epoch's shuffle
+draws from (the DataLoader draws its base seed and its permutation from torch's global generator, or
+from its own ``generator``), so :class:`RandomStateCheckpoint` saves the torch, NumPy and Python
+random states and the loader's generator in the checkpoint, and puts them back when Lightning
+restores it, before the first resumed epoch's iterator is created.
 """
 
 from __future__ import annotations
 
 import logging
 import random
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import lightning as L
 import numpy as np
 import torch
 from lightning.pytorch.callbacks import Callback
 
 log = logging.getLogger(__name__)
 
-LAST = "last.ckpt"
+RESUME = "resume.ckpt"
 
 
-def last_checkpoint(folder: Path | None) -> Path | None:
-    """``folder/last.ckpt`` when a previous (killed) fit left one there."""
+def resume_checkpoint(folder: Path | None) -> Path | None:
+    """``folder/resume.ckpt`` when a previous (killed) fit left one there."""
     if folder is None:
         return None
-    path = Path(folder) / LAST
+    path = Path(folder) / RESUME
     return path if path.is_file() else None
 
 
 class RandomStateCheckpoint(Callback):
-    """Saves the global random states with every checkpoint; restores them when a fit resumes."""
+    """Saves the random states a fit draws from with every checkpoint; restores them when it resumes.
 
-    def __init__(self) -> None:
-        self._pending: dict[str, Any] | None = None
+    ``generators``: the fit's own generators besides the global ones (a DataLoader's ``generator``).
+    """
+
+    def __init__(self, generators: Sequence[torch.Generator] = ()) -> None:
+        self.generators = list(generators)
 
     def state_dict(self) -> dict[str, Any]:
         name, keys, pos, has_gauss, gauss = np.random.get_state()  # noqa: NPY002 - the global state
@@ -44,17 +49,21 @@ class RandomStateCheckpoint(Callback):
             "torch": torch.get_rng_state(),
             "numpy": [name, torch.from_numpy(np.asarray(keys, dtype=np.int64)), pos, has_gauss, gauss],
             "python": random.getstate(),
+            "generators": [g.get_state() for g in self.generators],
         }
 
     def load_state_dict(self, state_dict: dict[str, Any]) -> None:
-        self._pending = dict(state_dict)
-
-    def on_train_epoch_start(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
-        if self._pending is None:
-            return
-        torch.set_rng_state(self._pending["torch"])
-        name, keys, pos, has_gauss, gauss = self._pending["numpy"]
+        """Put the saved states back now: Lightning restores callbacks after the module is built and
+        before the fit loop creates the first resumed epoch's iterator (which draws the shuffle)."""
+        torch.set_rng_state(state_dict["torch"])
+        name, keys, pos, has_gauss, gauss = state_dict["numpy"]
         state = (name, np.asarray(keys, dtype=np.uint32), pos, has_gauss, gauss)
         np.random.set_state(state)  # noqa: NPY002 - the global state the fit draws from
-        random.setstate(self._pending["python"])
-        self._pending = None
+        random.setstate(state_dict["python"])
+        saved = state_dict.get("generators", [])
+        if len(saved) != len(self.generators):
+            raise ValueError(
+                f"the checkpoint holds {len(saved)} generator states, the fit has {len(self.generators)}"
+            )
+        for gen, gen_state in zip(self.generators, saved, strict=True):
+            gen.set_state(gen_state)

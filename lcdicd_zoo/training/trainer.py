@@ -5,26 +5,28 @@ model's own (``generic_ae.max_epochs``, ``ae_baseline.max_epochs``: its LR sched
 it), so ``trainer.max_epochs`` must stay null; any other value is refused, like the keys we set
 ourselves: a CSV logger (and TensorBoard when installed), a ModelCheckpoint with ``last.ckpt``, and
 ``default_root_dir``. Commands call :func:`trainer_kwargs` before any work, so a bad key fails first.
-A fit whose checkpoint folder holds a ``last.ckpt`` (a killed run's) resumes from it
+A fit whose checkpoint folder holds a ``resume.ckpt`` (the latest epoch of a killed run) resumes from it
 (:mod:`lcdicd_zoo.training.resume`).
 """
 
 from __future__ import annotations
 
 import importlib.util
+import inspect
 import logging
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import lightning as L
+import torch
 from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from torch.utils.data import DataLoader
 
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.training.resume import RandomStateCheckpoint, last_checkpoint
+from lcdicd_zoo.training.resume import RESUME, RandomStateCheckpoint, resume_checkpoint
 
 RESERVED = ("logger", "callbacks", "default_root_dir", "enable_checkpointing", "max_epochs")
 log = logging.getLogger(__name__)
@@ -58,9 +60,12 @@ def build_trainer(
     monitor: str | None = "val/loss",
     progress: bool | None = None,
     checkpoint_dir: Path | None = None,
+    generators: Sequence[torch.Generator] = (),
 ) -> L.Trainer:
     """``progress=False`` (one of many small fits) also hides the model summary unless the config sets it.
-    Checkpoints go to ``checkpoint_dir`` (default ``root_dir/checkpoints``)."""
+    Checkpoints go to ``checkpoint_dir`` (default ``root_dir/checkpoints``); they hold the random states
+    of the global generators and of ``generators`` (the train loader's own), so a resumed fit draws the
+    same shuffles as an uninterrupted one."""
     kwargs = trainer_kwargs(trainer_cfg, max_epochs)
     if progress is not None:
         kwargs["enable_progress_bar"] = progress
@@ -78,10 +83,18 @@ def build_trainer(
         save_last=True,
         save_top_k=1,
     )
+    resume = ModelCheckpoint(  # the latest epoch, every epoch: what a rerun resumes from
+        dirpath=str(checkpoint_dir or root_dir / "checkpoints"),
+        filename=RESUME.removesuffix(".ckpt"),
+        monitor=None,
+        save_top_k=1,
+        save_on_train_epoch_end=True,
+        enable_version_counter=False,
+    )
     return L.Trainer(
         default_root_dir=str(root_dir),
         logger=loggers,
-        callbacks=[RandomStateCheckpoint(), checkpoint],
+        callbacks=[RandomStateCheckpoint(generators), checkpoint, resume],
         enable_checkpointing=True,
         **kwargs,
     )
@@ -99,7 +112,7 @@ def fit(
 ) -> tuple[L.Trainer, float]:
     """One Lightning fit with the project's trainer; returns the trainer and the fit's seconds.
 
-    With a ``last.ckpt`` in ``checkpoint_dir`` (a killed run's) the fit resumes from it.
+    With a ``resume.ckpt`` in ``checkpoint_dir`` (a killed run's) the fit resumes from it.
     """
     monitor = "val/loss" if val_loader is not None else "train/loss"
     # One of many small fits (a cluster's AE): keep Lightning's per-fit banner (devices, tips) quiet.
@@ -111,17 +124,19 @@ def fit(
         trainer = build_trainer(
             trainer_cfg, run_dir, max_epochs, monitor=monitor, progress=progress,
             checkpoint_dir=checkpoint_dir,
+            generators=[g for g in (getattr(train_loader, "generator", None),) if g is not None],
         )  # fmt: skip
-        resume = last_checkpoint(checkpoint_dir) if not trainer_cfg.get("fast_dev_run") else None
+        resume = resume_checkpoint(checkpoint_dir) if not trainer_cfg.get("fast_dev_run") else None
         if resume is not None:
             log.info("resuming the fit from %s", resume)
+        resume_kwargs: dict[str, Any] = {}
+        if resume is not None:
+            resume_kwargs["ckpt_path"] = str(resume)
+            if "weights_only" in inspect.signature(trainer.fit).parameters:
+                # our own checkpoint in the cache; its hyperparameters hold the optimizer's partial
+                resume_kwargs["weights_only"] = False
         t0 = time.perf_counter()
-        trainer.fit(
-            module,
-            train_dataloaders=train_loader,
-            val_dataloaders=val_loader,
-            ckpt_path=str(resume) if resume is not None else None,
-        )
+        trainer.fit(module, train_dataloaders=train_loader, val_dataloaders=val_loader, **resume_kwargs)
     finally:
         for lg, level in zip(quiet, levels, strict=True):
             lg.setLevel(level)

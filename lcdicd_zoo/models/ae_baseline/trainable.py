@@ -12,6 +12,7 @@ from typing import Any
 
 import lightning as L
 import numpy as np
+import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 from torch.utils.data import DataLoader
@@ -21,7 +22,9 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.datamodule import ImageDataset, collate_samples
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import ConfigError, UserError
+from lcdicd_zoo.export import ExportSamples, OnnxGraph, ReconstructionErrorGraph
 from lcdicd_zoo.models.ae_baseline.clustering import DESCRIPTORS, describe, fit_kmeans, session_groups
 from lcdicd_zoo.models.ae_baseline.torch_model import ClusteredAutoencoders
 from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
@@ -181,6 +184,43 @@ class AEBaselineTrainable:
             "groups": manifest_groups,
             "fit_seconds": total_fit,
         }
+
+    def onnx_graphs(self, folder: Path, samples: ExportSamples) -> list[OnnxGraph]:
+        """One ``ae_baseline_<group>_<cluster>.onnx`` per cluster AE: a decoded image of the samples'
+        size -> its LoC (docs/architecture.md §6.7). Which AE serves a query is the manifest's clustering."""
+        aes = ClusteredAEs(folder)
+        h, w = samples.images[0].shape[:2]
+        images = [
+            torch.from_numpy(np.ascontiguousarray(im)) for im in samples.images if im.shape[:2] == (h, w)
+        ]
+        graphs = []
+        for group in sorted(aes.manifest["groups"], key=lambda g: g["offset"]):
+            for cluster in range(len(group["weights"])):
+                index = group["offset"] + cluster
+
+                def reference(image: torch.Tensor, index: int = index) -> list[torch.Tensor]:
+                    return [aes.net.loc(to_tensor(image.numpy()), index)]
+
+                graphs.append(
+                    OnnxGraph(
+                        name=f"{self.name}_{group['name']}_{cluster:02d}",
+                        module=ReconstructionErrorGraph(
+                            aes.net.models[index], aes.net.input_size, (h, w)
+                        ).eval(),
+                        input_names=("image",),
+                        output_names=("loc",),
+                        samples=[(im,) for im in images],
+                        reference=reference,
+                        description=(
+                            f"image: RGB uint8 ({h}, {w}, 3) -> loc ({h}, {w}) float: /255, area resize to "
+                            f"{list(aes.net.input_size)}, AE {index} (group {group['name']!r}, cluster "
+                            f"{cluster}), L2 norm over colour channels of input - reconstruction, "
+                            "bilinear resize back (align_corners=False)"
+                        ),
+                        extra={"group": group["name"], "cluster": cluster, "ae_index": index},
+                    )
+                )
+        return graphs
 
 
 class ClusteredAEs:

@@ -7,13 +7,16 @@ from pathlib import Path
 from typing import Any
 
 import lightning as L
+import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
+from torch import nn
 
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.datamodule import BenchmarkDataModule
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
 from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
@@ -101,3 +104,30 @@ class GenericAETrainable:
     @classmethod
     def load(cls, folder: Path, map_location: str = "cpu") -> ConvAutoencoder:
         return load_network(cls.weights_file(folder), map_location)
+
+    def onnx_graphs(self, folder: Path, samples: ExportSamples) -> list[OnnxGraph]:
+        """``generic_ae_feature.onnx``: the paper's feature (``feature=generic_ae``) from a decoded image."""
+        net = self.load(folder)
+        return [
+            feature_graph(
+                "generic_ae_feature",
+                NormalizedEncoder(net).eval(),
+                self.input_size,
+                samples,
+                "image: RGB uint8 (H, W, 3); boxes: (n, 4) float XYXY pixel boxes (e.g. grid5's) -> "
+                f"features (n, {net.feature_dim}): /255, each box cropped and resized to "
+                f"{list(self.input_size)} by roi_align (aligned, adaptive sampling), the AE's encoder, "
+                "flattened, L2-normalised",
+            )
+        ]
+
+
+class NormalizedEncoder(nn.Module):
+    """``forward(crops)`` = ``net.encode(crops, normalize=True)``: what ``feature=generic_ae`` computes."""
+
+    def __init__(self, net: ConvAutoencoder) -> None:
+        super().__init__()
+        self.net = net
+
+    def forward(self, crops: torch.Tensor) -> torch.Tensor:
+        return self.net.encode(crops, normalize=True)

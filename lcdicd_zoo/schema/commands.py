@@ -1,0 +1,240 @@
+"""One schema per command (its top-level keys), and :func:`validate`, which every command runs first.
+
+``python -m lcdicd_zoo <command>`` validates the composed config before Hydra starts the run (so a
+refused config writes nothing), and each command's ``run(cfg)`` validates it again (the Python API).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal
+
+from omegaconf import DictConfig, OmegaConf, open_dict
+from omegaconf.errors import OmegaConfBaseException
+
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.schema.common import Common, NonNegativeInt, PositiveInt, Trainer, check_data
+from lcdicd_zoo.schema.components import check_component
+from lcdicd_zoo.schema.paths import DEVICE_AVAILABLE, DEVICE_NAME, WRITABLE_DIR
+from lcdicd_zoo.schema.types import Custom, Len, Max, Min, Rule, check
+
+Data = Annotated[Any, Custom(check_data)]
+Component = Annotated[Any, Custom(check_component)]
+Device = Annotated[str, DEVICE_NAME, DEVICE_AVAILABLE]
+Percent = Annotated[float, Min(0, open=True), Max(100)]
+Threshold = Annotated[float, Min(0, open=True), Max(1)]
+
+
+@dataclass
+class EvalProtocol:
+    """``eval.*`` in ``conf/eval.yaml`` (README, "Evaluation")."""
+
+    setting: Literal["simultaneous", "gt_viewpoint"]
+    db_size: PositiveInt | Literal["all"]
+    n_hypotheses: PositiveInt
+    cell_px: PositiveInt
+    fractions: Annotated[list[Percent], Len(1)]
+    thresholds: Annotated[list[Threshold], Len(1)]
+    mode: Literal["coverage", "iou"]
+    recall_at: Annotated[list[PositiveInt], Len(1)]
+    max_queries: PositiveInt | None
+    pixel_metrics: bool
+    save_loc: bool
+    n_overlays: NonNegativeInt
+    loc_memory_mb: Annotated[float, Min(0)]
+    progress: bool
+    device: Device
+    train_missing: bool
+
+
+def _methods(value: Any, key: str) -> None:
+    if len(set(value)) != len(value):
+        raise ConfigError(f"{key}: lists a method twice: {value}")
+
+
+@dataclass
+class EvalConfig(Common):
+    """``conf/eval.yaml``."""
+
+    data: Data
+    trainer: Trainer
+    generic_ae: Component
+    ae_baseline: Component
+    proposal: Component
+    feature: Component
+    fusion: Component
+    pooling: Component
+    method: dict
+    methods: Annotated[list[str], Len(1), Custom(_methods)]
+    eval: EvalProtocol
+
+    @staticmethod
+    def check_node(node: Mapping[str, Any], key: str) -> None:
+        configured = sorted(node["method"])
+        for name in node["methods"]:
+            if name not in node["method"]:
+                raise ConfigError(
+                    f"methods: unknown method {name!r}; configured: {configured}. A method of your own needs "
+                    f"its config under method.{name} (e.g. +method@method.{name}={name})"
+                )
+            check_component(node["method"][name], f"method.{name}")
+        ae = node["method"].get("ae_baseline") or {}
+        if (
+            "ae_baseline" in node["methods"]
+            and ae.get("selection") == "gt_reference"
+            and node["eval"]["setting"] != "gt_viewpoint"
+        ):
+            raise ConfigError(
+                "method.ae_baseline.selection=gt_reference needs the GT reference: use "
+                "eval.setting=gt_viewpoint or selection=nearest_centroid / auto"
+            )
+
+
+@dataclass
+class TrainConfig(Common):
+    """``conf/train.yaml``; the trained model's config sits under its own name (``<model>.*``)."""
+
+    OPEN = True  # the chosen model's key
+
+    data: Data
+    trainer: Trainer
+    generic_ae: Component
+
+
+@dataclass
+class Preview:
+    n_queries: PositiveInt
+    row_height: PositiveInt
+    file_name: Annotated[str, Rule(lambda v: None if v and "/" not in v else "bad", what="a file name")]
+
+
+@dataclass
+class BenchmarkConfig(Common):
+    """``conf/benchmark.yaml``."""
+
+    data: Data
+    preview: Preview
+
+
+@dataclass
+class SpeedKeys:
+    dims: Annotated[list[PositiveInt], Len(1)]
+    sizes: Annotated[list[PositiveInt], Len(1)]
+    parts: PositiveInt
+    hypotheses: PositiveInt
+    width: PositiveInt
+    height: PositiveInt
+    repeats: NonNegativeInt
+    rank_method: Literal["count", "sort"]
+    distance: Literal["exact", "mm"]
+    device: Device
+    threads: NonNegativeInt
+
+
+@dataclass
+class SpeedConfig(Common):
+    """``conf/speed.yaml``."""
+
+    speed: SpeedKeys
+
+
+@dataclass
+class ZooKeys:
+    root: str
+    cards: list[str] | None
+    overrides: list[str]
+    index_only: bool
+
+
+@dataclass
+class ZooConfig(Common):
+    """``conf/zoo.yaml``."""
+
+    zoo: ZooKeys
+
+
+@dataclass
+class ListKeys:
+    group: str | None
+
+
+@dataclass
+class ListConfig(Common):
+    """``conf/list.yaml``."""
+
+    list: ListKeys
+
+
+@dataclass
+class ExportKeys:
+    """``export.*`` in ``conf/export.yaml``."""
+
+    train_missing: bool
+    n_samples: PositiveInt
+    opset: Annotated[int, Min(16), Max(20)]
+    atol: Annotated[float, Min(0, open=True)]
+
+
+@dataclass
+class ExportConfig(Common):
+    """``conf/export.yaml``; the exported model's config sits under its own name (``<model>.*``)."""
+
+    OPEN = True  # the chosen model's key
+
+    out: Annotated[
+        str, Rule(lambda v: None if v not in ("", "???") else "required", what="a folder"), WRITABLE_DIR
+    ]
+    data: Data
+    trainer: Trainer
+    generic_ae: Component
+    proposal: Component
+    export: ExportKeys
+    feature: Component | None = None  # feature=<name>: export that extractor instead of the model
+
+
+SCHEMAS: dict[str, type] = {
+    "eval": EvalConfig,
+    "train": TrainConfig,
+    "benchmark": BenchmarkConfig,
+    "speed": SpeedConfig,
+    "zoo": ZooConfig,
+    "list": ListConfig,
+    "export": ExportConfig,
+}
+
+
+def plain(cfg: DictConfig) -> dict[str, Any]:
+    """The config as plain containers, interpolations resolved (``output_dir`` left to Hydra)."""
+    cfg = cfg.copy()
+    with open_dict(cfg):
+        cfg.pop("hydra", None)
+        if "output_dir" in cfg:
+            cfg.output_dir = None
+    try:
+        return OmegaConf.to_container(cfg, resolve=True)
+    except OmegaConfBaseException as exc:
+        raise ConfigError(
+            f"{getattr(exc, 'full_key', '') or 'config'}: {exc.msg if hasattr(exc, 'msg') else exc}"
+        ) from exc
+
+
+def validate(command: str, cfg: DictConfig | Mapping[str, Any], model: str | None = None) -> None:
+    """Refuse a config of ``command`` that has a wrong type, range, path or device, with one line.
+
+    ``model``: the ``model`` group's choice (``train``, ``export``): its node ``cfg[model]`` is checked.
+    """
+    schema = SCHEMAS.get(command)
+    if schema is None:
+        return
+    node = plain(cfg) if isinstance(cfg, DictConfig) else dict(cfg)
+    check(schema, node, "")
+    if model is not None:
+        if model not in node:
+            raise ConfigError(
+                f"model={model}: its config is not under {model}.* (its YAML needs '# @package {model}')"
+            )
+        check_component(node[model], model)
+        extra = sorted(set(node) - {f for f in schema.__dataclass_fields__} - {model})
+        if extra:
+            raise ConfigError(f"{extra[0]}: unknown key")

@@ -1,0 +1,189 @@
+"""Schemas of the shipped components (models, methods, features), keyed by their ``_target_``.
+
+A node whose ``_target_`` is one of these classes is checked key by key; any other ``_target_`` (a
+user's own component, README "Add a feature extractor") is left to its own constructor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal
+
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.schema.common import NonNegativeInt, PositiveInt
+from lcdicd_zoo.schema.paths import EXPORTED_MODEL
+from lcdicd_zoo.schema.types import Len, Max, Min, Rule, check
+
+Size = Annotated[list[PositiveInt], Len(2, 2)]
+Fraction = Annotated[float, Min(0), Max(1, open=True)]
+Weight = Annotated[float, Min(0)]
+Checkpoint = Annotated[str, EXPORTED_MODEL] | None
+NORMS = Literal["batch", "instance", "group", "none"]
+
+
+@dataclass
+class ConvAENet:
+    """``module.net``: the plain autoencoder (``ConvAutoencoder``)."""
+
+    _target_: str
+    channels: Annotated[list[PositiveInt], Len(1)]
+    kernel_size: Annotated[int, Min(1), Rule(lambda v: None if v % 2 else "even", what="an odd positive int")]
+    norm: NORMS
+    input_size: Size
+    in_channels: PositiveInt = 3
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        factor = 2 ** len(node["channels"])
+        h, w = node["input_size"]
+        if h % factor or w % factor:
+            raise ConfigError(
+                f"{key}.input_size: {[h, w]} must be divisible by 2**len(channels) = {factor} "
+                f"({len(node['channels'])} stride-2 stages)"
+            )
+
+
+@dataclass
+class AEModule:
+    """``module``: the LightningModule (``GenericAE``); its optimiser and schedule are free configs."""
+
+    _target_: str
+    net: ConvAENet
+    optimizer: Any
+    scheduler: Any = None
+    n_previews: PositiveInt = 8
+
+
+@dataclass
+class GenericAEModel:
+    """``conf/model/generic_ae.yaml``."""
+
+    _target_: str
+    _recursive_: bool
+    name: str
+    module: AEModule
+    max_epochs: PositiveInt
+    batch_size: PositiveInt
+    val_fraction: Fraction
+    num_workers: NonNegativeInt = 0
+    checkpoint: Checkpoint = None
+
+
+@dataclass
+class Descriptor:
+    kind: Literal["thumbnail", "generic_ae"]
+    size: Size
+
+
+@dataclass
+class KMeans:
+    n_init: PositiveInt
+    max_iter: PositiveInt
+
+
+@dataclass
+class AEBaselineModel:
+    """``conf/model/ae_baseline.yaml``."""
+
+    _target_: str
+    _recursive_: bool
+    name: str
+    k: PositiveInt
+    variant: Literal["generic", "season_specific"]
+    descriptor: Descriptor
+    kmeans: KMeans
+    module: AEModule
+    max_epochs: PositiveInt
+    batch_size: PositiveInt
+    generic_ae: Any = None
+    num_workers: NonNegativeInt = 0
+    inner_progress: bool = False
+    checkpoint: Checkpoint = None
+
+
+@dataclass
+class LCDICDMethod:
+    """``conf/method/lcdicd.yaml``; its components are checked by their own ``_target_``."""
+
+    _target_: str
+    proposal: Any
+    feature: Any
+    fusion: Any
+    pooling: Any
+    n_hypotheses: PositiveInt
+    w_full: Weight
+    w_opr: Weight
+    squared: bool
+    distance: Literal["exact", "mm"]
+    rank_method: Literal["count", "sort"]
+    batch_images: PositiveInt
+    cache_features: bool
+    progress: bool
+
+
+@dataclass
+class AEBaselineMethod:
+    _target_: str
+    model: Any
+    selection: Literal["auto", "gt_reference", "nearest_centroid"]
+
+
+@dataclass
+class RandomMethod:
+    _target_: str
+    seed: Annotated[int, Min(0), Max(2**32 - 1)]
+
+
+@dataclass
+class OracleMethod:
+    _target_: str
+
+
+@dataclass
+class ThumbnailFeature:
+    _target_: str
+    size: Size
+    grey: bool
+    zero_mean: bool
+    normalize: bool
+
+
+@dataclass
+class GenericAEFeature:
+    _target_: str
+    model: Any
+    normalize: bool
+
+
+@dataclass
+class NoArguments:
+    """A proposal method, fusion rule or pooling of the package: no keys besides ``_target_``."""
+
+    _target_: str
+
+
+BY_TARGET: dict[str, type] = {
+    "lcdicd_zoo.models.generic_ae.trainable.GenericAETrainable": GenericAEModel,
+    "lcdicd_zoo.models.ae_baseline.trainable.AEBaselineTrainable": AEBaselineModel,
+    "lcdicd_zoo.models.lcdicd.detector.LCDICDDetector": LCDICDMethod,
+    "lcdicd_zoo.models.ae_baseline.detector.AEBaselineDetector": AEBaselineMethod,
+    "lcdicd_zoo.models.sanity.detector.RandomDetector": RandomMethod,
+    "lcdicd_zoo.models.sanity.detector.OracleDetector": OracleMethod,
+    "lcdicd_zoo.features.thumbnail.ThumbnailFeature": ThumbnailFeature,
+    "lcdicd_zoo.models.generic_ae.feature.GenericAEFeature": GenericAEFeature,
+    "lcdicd_zoo.proposals.grid.Grid5Proposals": NoArguments,
+    "lcdicd_zoo.proposals.grid.FullImageProposals": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.HarmonicFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.ArithmeticFusion": NoArguments,
+    "lcdicd_zoo.fusion.pooling.MinPooling": NoArguments,
+    "lcdicd_zoo.fusion.pooling.MeanPooling": NoArguments,
+}
+
+
+def check_component(node: Any, key: str) -> None:
+    """Check a component node by its ``_target_`` (a node of a user's own class passes unchecked)."""
+    if not isinstance(node, dict) or "_target_" not in node:
+        raise ConfigError(f"{key}: expected a component config with a _target_, got {node!r}")
+    schema = BY_TARGET.get(str(node["_target_"]))
+    if schema is not None:
+        check(schema, node, key)

@@ -1,0 +1,93 @@
+"""Conditions on config values that name files, folders and devices (schema :class:`Rule` markers)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from lcdicd_zoo.schema.types import Rule
+
+ANNOTATIONS_FILE = "annotations.json"
+
+
+def _creatable(value: str | None) -> str | None:
+    """A folder that exists or can be created: no file at its place or at any of its parents'."""
+    if value is None:
+        return None
+    path = Path(value).expanduser()
+    if path.exists() and not path.is_dir():
+        return f"{path} is a file, not a folder"
+    for parent in path.parents:
+        if parent.exists():
+            return None if parent.is_dir() else f"{path} cannot be created: {parent} is a file"
+    return None
+
+
+def _benchmark_folder(value: str) -> str | None:
+    path = Path(value).expanduser()
+    if value in ("", "???"):
+        return "required: data=folder needs data.root=/path/to/benchmark (a folder with annotations.json)"
+    if not path.exists():
+        return f"no folder {path}"
+    if not path.is_dir():
+        return f"{path} is a file; expected the benchmark folder holding {ANNOTATIONS_FILE}"
+    if not (path / ANNOTATIONS_FILE).is_file():
+        return f"{path} holds no {ANNOTATIONS_FILE} (not a format-v1 benchmark folder)"
+    return None
+
+
+def _exported_model(value: str | None) -> str | None:
+    if value is None:
+        return None
+    path = Path(value).expanduser()
+    if not path.is_dir():
+        return f"no folder {path} (a folder exported by `train`, holding manifest.json)"
+    if not (path / "manifest.json").is_file():
+        return f"{path} holds no manifest.json (not an exported model)"
+    return None
+
+
+DEVICE = re.compile(r"cpu|mps|cuda(:\d+)?")
+
+
+def _device_format(value: str) -> str | None:
+    return None if DEVICE.fullmatch(value) else "unknown device"
+
+
+def _device_available(value: str) -> str | None:
+    if value == "cpu":
+        return None
+    import torch
+
+    if value == "mps":
+        backend = getattr(torch.backends, "mps", None)
+        ok = backend is not None and backend.is_available()
+        return None if ok else "'mps' is not available on this machine; use cpu"
+    if not torch.cuda.is_available():
+        return f"'{value}' needs a CUDA GPU, and torch.cuda.is_available() is False on this machine; use cpu"
+    index = int(value.split(":")[1]) if ":" in value else 0
+    count = torch.cuda.device_count()
+    return None if index < count else f"'{value}': this machine has {count} CUDA device(s)"
+
+
+ACCELERATORS = ("cpu", "gpu", "cuda", "mps", "tpu", "auto")
+
+
+def _accelerator_available(value: str) -> str | None:
+    if value in ("gpu", "cuda"):
+        problem = _device_available("cuda")
+        return problem.replace("'cuda'", f"'{value}'", 1) if problem else None
+    if value == "mps":
+        return _device_available("mps")
+    return None
+
+
+#: a folder written by the run (exists as a folder, or can be created)
+WRITABLE_DIR = Rule(_creatable)
+#: ``data.root``: an existing folder with annotations.json
+BENCHMARK_DIR = Rule(_benchmark_folder)
+#: ``<model>.checkpoint``: a folder exported by ``train``
+EXPORTED_MODEL = Rule(_exported_model)
+DEVICE_NAME = Rule(_device_format, what="cpu, cuda, cuda:<index> or mps")
+DEVICE_AVAILABLE = Rule(_device_available)
+ACCELERATOR_AVAILABLE = Rule(_accelerator_available)
