@@ -121,7 +121,7 @@ def test_benchmark_tiny_synthetic(tmp_path: Path, multirun: bool) -> None:
     r = run_cli("benchmark", "data=synthetic_tiny", f"hydra.run.dir={tmp_path / 'a'}", cwd=tmp_path, env=env)
     assert r.returncode == 0, r.stderr
     assert "generated in" in r.stdout
-    entries = list((tmp_path / "cache" / "synthetic").iterdir())
+    entries = [p for p in (tmp_path / "cache" / "synthetic").iterdir() if not p.name.startswith(".")]
     assert len(entries) == 1 and entries[0].name.startswith("tiny-")
     r2 = run_cli("benchmark", "data=synthetic_tiny", f"hydra.run.dir={tmp_path / 'b'}", cwd=tmp_path, env=env)
     assert r2.returncode == 0, r2.stderr

@@ -123,18 +123,24 @@ def test_training_lowers_the_loss_and_is_deterministic(tiny_benchmark, tmp_path:
     folder1 = fit_and_publish(model, tiny_benchmark, context(tmp_path), tmp_path / "a")
     after = _train_mse(model.load(folder1), tiny_benchmark)
     assert after < 0.5 * before, (before, after)
-    folder2 = fit_and_publish(model, tiny_benchmark, context(tmp_path), tmp_path / "b")
-    assert folder1 == folder2  # same benchmark, config and seed -> same cache key
+    # trained again from scratch into another cache: same key, same weights
+    folder2 = fit_and_publish(model, tiny_benchmark, context(tmp_path / "other"), tmp_path / "b")
+    assert folder1.name == folder2.name and folder1 != folder2  # same benchmark, config and seed
     w1 = torch.load(folder1 / "model.pt", weights_only=True)["state_dict"]
     w2 = torch.load(folder2 / "model.pt", weights_only=True)["state_dict"]
     assert w1.keys() == w2.keys() and all(torch.equal(w1[k], w2[k]) for k in w1)
+    # train again into the same cache: the published entry is returned, nothing is trained or replaced
+    assert fit_and_publish(model, tiny_benchmark, context(tmp_path), tmp_path / "again") == folder1
+    assert not (tmp_path / "again").exists()
     other = fit_and_publish(small_model("generic_ae.max_epochs=1"), tiny_benchmark, context(tmp_path, seed=1),
                             tmp_path / "c")  # fmt: skip
     assert other != folder1
     assert not torch.equal(model.load(other).encoder[0].weight, model.load(folder1).encoder[0].weight)
-    # exported artefacts: weights, manifest, Lightning's last.ckpt, CSV log, previews
+    # exported artefacts: weights, manifest; in the run folder Lightning's checkpoints, CSV log, previews
     assert (folder1 / "model.pt").is_file() and (folder1 / "manifest.json").is_file()
     assert (tmp_path / "b" / "checkpoints" / "last.ckpt").is_file()
+    assert (tmp_path / "b" / "checkpoints" / "resume.ckpt").is_file()
+    assert not list((tmp_path / "cache" / "models" / "generic_ae").glob("*.partial"))
     assert list((tmp_path / "b" / "logs").glob("version_*/metrics.csv"))
     assert list((tmp_path / "b" / "previews").glob("recon_epoch*.png"))
     # eval's path finds what train published, and trains nothing

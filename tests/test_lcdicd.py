@@ -71,7 +71,7 @@ def test_batched_encoding_equals_one_by_one(tiny_benchmark) -> None:
 def test_both_settings_and_the_map_cache(tiny_benchmark, tmp_path: Path) -> None:
     det = _detector(tmp_path, n_hypotheses=4)
     det.prepare(tiny_benchmark, RunContext(cache_dir=str(tmp_path)))
-    assert not det.map_from_cache and len(list((tmp_path / "features").glob("map-*.pt"))) == 1
+    assert not det.map_from_cache and len(list((tmp_path / "features").glob("map-*/features.pt"))) == 1
     qid = sorted(r.id for r in tiny_benchmark.by_role("query"))[0]
     rec = tiny_benchmark.image(qid)
     maps = sorted(r.id for r in tiny_benchmark.by_role("map"))
@@ -190,4 +190,4 @@ class ColorHistogram(FeatureExtractor):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["config"]["feature"]["_target_"] == "mypkg.colorhist.ColorHistogram"
     assert metrics["methods"]["lcdicd"]["lcd"]["n_queries"] == 12
-    assert list((tmp_path / "cache" / "features").glob("map-*.pt"))
+    assert list((tmp_path / "cache" / "features").glob("map-*/features.pt"))

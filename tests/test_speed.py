@@ -123,7 +123,8 @@ def test_speed_command_prints_the_table(tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr
     assert [line for line in r.stdout.splitlines() if line.startswith("| 8 |")][1].startswith("| 8 | 10 |")
     r = _run("-m", "lcdicd_zoo", "speed", "speed.rank_method=bogus", cwd=tmp_path)
-    assert r.returncode == 2 and "speed.rank_method='bogus'" in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr == "error: speed.rank_method: expected one of 'count', 'sort', got 'bogus'\n"
 
 
 def test_protocol_timing_script_runs(tmp_path: Path) -> None:

@@ -38,11 +38,15 @@ def run(cfg: DictConfig) -> dict:
         lines.append(f"- exported as format v1 to `{report.exported_to}`")
     text = "\n".join(lines) + "\n\n" + "\n\n".join(t.to_markdown() for t in tables) + "\n"
     print(text)
-    preview = write_preview(
-        bench,
-        out_dir / cfg.preview.file_name,
-        n_queries=cfg.preview.n_queries,
-        row_height=cfg.preview.row_height,
+    preview = (
+        write_preview(
+            bench,
+            out_dir / cfg.preview.file_name,
+            n_queries=cfg.preview.n_queries,
+            row_height=cfg.preview.row_height,
+        )
+        if bench.by_role("query")
+        else "none written (the benchmark has no query images)"
     )
     (out_dir / "summary.md").write_text(text, encoding="utf-8")
     summary = {

@@ -24,6 +24,8 @@ ROLES = ("train", "map", "query")
 CHANGE_KINDS = ("appeared", "disappeared", "replaced")
 # A box may stick out of its image by up to this many pixels (rounding of warped corners); readers clip it.
 CLIP_TOLERANCE_PX = 1.0
+# The largest image side the reader accepts (ints beyond it are a broken file, not a picture).
+MAX_SIDE_PX = 2**31 - 1
 
 
 class FormatError(UserError, ValueError):
@@ -174,9 +176,12 @@ class Benchmark:
 def read_rgb(path: Path, context: str = "") -> np.ndarray:
     """Decode an image file to RGB uint8, or raise FormatError naming the file."""
     where = f" ({context})" if context else ""
-    if not path.is_file():
-        raise FormatError(f"{path}: image file missing{where}")
-    data = np.fromfile(str(path), dtype=np.uint8)
+    try:
+        if not path.is_file():
+            raise FormatError(f"{path}: image file missing{where}")
+        data = np.fromfile(str(path), dtype=np.uint8)
+    except OSError as exc:
+        raise FormatError(f"{path}: image file cannot be read ({exc.strerror or exc}){where}") from None
     img = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
     if img is None:
         raise FormatError(f"{path}: image file cannot be decoded{where}")
@@ -232,8 +237,12 @@ def load_benchmark(root: str | Path, *, check_images: bool = True) -> Benchmark:
         raise FormatError(f"{path}: no {ANNOTATIONS_FILE} in benchmark folder {root}")
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise FormatError(f"{path}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
     except json.JSONDecodeError as exc:
-        raise FormatError(f"{path}: invalid JSON: {exc}") from exc
+        raise FormatError(f"{path}: invalid JSON: {exc}") from None
+    except RecursionError:
+        raise FormatError(f"{path}: invalid JSON: nested too deeply") from None
     if not isinstance(data, dict):
         raise FormatError(f"{path}: top level must be a JSON object")
     bench = parse_benchmark(data, root, path)
@@ -269,9 +278,12 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         file_name = c.get("file_name", str)
         if not file_name or Path(file_name).is_absolute() or ".." in Path(file_name).parts:
             raise c.fail("file_name", f"must be a relative path inside the folder, got {file_name!r}")
+        if any(ch < " " for ch in file_name):
+            raise c.fail("file_name", f"must not hold control characters, got {file_name!r}")
         width, height = c.get("width", int), c.get("height", int)
-        if width <= 0 or height <= 0:
-            raise c.fail("width" if width <= 0 else "height", "must be positive")
+        for name, side in (("width", width), ("height", height)):
+            if not 0 < side <= MAX_SIDE_PX:
+                raise c.fail(name, f"must be positive and at most {MAX_SIDE_PX}, got {side}")
         session = c.get("session", str)
         place = c.get("place", int, nullable=True)
         role = c.get("role", str)
@@ -310,7 +322,10 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         bbox = c.get("bbox", list)
         if len(bbox) != 4 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in bbox):
             raise c.fail("bbox", f"expected [x, y, w, h] of 4 numbers, got {bbox!r}")
-        x, y, w, h = (float(v) for v in bbox)
+        try:
+            x, y, w, h = (float(v) for v in bbox)
+        except OverflowError:
+            raise c.fail("bbox", f"number too large in {bbox!r}") from None
         if not all(np.isfinite([x, y, w, h])):
             raise c.fail("bbox", f"non-finite value in {bbox!r}")
         if w <= 0 or h <= 0:
@@ -325,6 +340,10 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         if x1 - x0 <= 0 or y1 - y0 <= 0:
             raise c.fail("bbox", f"box {bbox!r} is empty after clipping to the image")
         area = c.get("area", (int, float))
+        try:
+            area = float(area)
+        except OverflowError:
+            raise c.fail("area", f"number too large: {area!r}") from None
         iscrowd = c.get("iscrowd", int) if "iscrowd" in rec else 0
         change = c.get("change", str)
         if change not in CHANGE_KINDS:

@@ -166,6 +166,13 @@ class ListConfig(Common):
     list: ListKeys
 
 
+def _required_out(value: str) -> str | None:
+    return "required: name the folder to write to, out=/path/to/folder" if value in ("", "???") else None
+
+
+OutFolder = Annotated[str, Rule(_required_out), WRITABLE_DIR]
+
+
 @dataclass
 class ExportKeys:
     """``export.*`` in ``conf/export.yaml``."""
@@ -182,9 +189,7 @@ class ExportConfig(Common):
 
     OPEN = True  # the chosen model's key
 
-    out: Annotated[
-        str, Rule(lambda v: None if v not in ("", "???") else "required", what="a folder"), WRITABLE_DIR
-    ]
+    out: OutFolder
     data: Data
     trainer: Trainer
     generic_ae: Component

@@ -166,7 +166,11 @@ def check(tp: Any, value: Any, key: str) -> None:
         return
     if origin is Annotated:
         base, meta = args[0], args[1:]
-        check(base, value, key)
+        container = typing.get_origin(base) is list and isinstance(value, list)
+        if container or dataclasses.is_dataclass(base) or base is Any:
+            check(base, value, key)  # an item's or a key's own message
+        elif not _matches(base, value):
+            raise _fail(key, tp, value)
         for m in meta:
             if isinstance(m, Min) and (value < m.bound or (m.open and value == m.bound)):
                 raise _fail(key, tp, value)

@@ -2,8 +2,10 @@
 
 The index maps a file's ``(size, mtime_ns, ctime_ns)`` to its sha256. Any write to a file changes
 its ctime, which no file tool can set back (``touch`` and ``cp -p`` set mtime only), so a file whose
-three values are unchanged is taken as unchanged; any other file is hashed again in full. The index
-is an accelerator, never the truth: a missing or unreadable index only costs a full hash.
+three values are unchanged is taken as unchanged; any other file is hashed again in full. A file
+changed less than ``RACY_S`` seconds before it was hashed is not remembered (a second write within
+the file system's timestamp tick could keep all three values; git calls this "racy"). The index is
+an accelerator, never the truth: a missing or unreadable index only costs a full hash.
 """
 
 from __future__ import annotations
@@ -11,9 +13,11 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import time
 from pathlib import Path
 
 CHUNK = 1 << 20
+RACY_S = 2.0
 
 
 def sha256_bytes(data: bytes) -> str:
@@ -41,8 +45,8 @@ class StatIndex:
     ``path=None`` keeps the index in memory only (every file is hashed once per process).
     """
 
-    def __init__(self, path: Path | None) -> None:
-        self.path = path
+    def __init__(self, path: Path | None, racy_s: float = RACY_S) -> None:
+        self.path, self.racy_ns = path, int(racy_s * 1e9)
         self._entries: dict[str, list] = {}
         self._changed = False
         if path is not None:
@@ -61,8 +65,11 @@ class StatIndex:
         if known is not None and known[:3] == now:
             return str(known[3])
         value = sha256_file(path)
-        self._entries[rel] = [*now, value]
-        self._changed = True
+        if time.time_ns() - max(now[1], now[2]) >= self.racy_ns:
+            self._entries[rel] = [*now, value]
+            self._changed = True
+        else:
+            self._entries.pop(rel, None)  # changed just now: hashed again next time
         return value
 
     def save(self) -> None:

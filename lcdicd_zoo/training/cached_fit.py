@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import shutil
+import tempfile
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -62,6 +63,11 @@ def cache_entry(model: Trainable, bench: Benchmark, context: RunContext) -> Cach
 
 
 def _obtain(model: Trainable, bench: Benchmark, context: RunContext, run_dir: Path, may_build) -> Path | None:
+    if context.trainer.get("fast_dev_run"):  # a smoke test: nothing of it touches the cache
+        with tempfile.TemporaryDirectory(prefix="lcdicd_fast_dev_run_") as tmp:
+            model.fit(bench, context, Path(tmp), run_dir, Path(tmp) / "checkpoints")
+        log.info("%s: nothing exported (trainer.fast_dev_run)", model.name)
+        return None
     entry = cache_entry(model, bench, context)
     is_zero = rank_zero_only.rank == 0  # under DDP every rank fits; only rank 0 locks and publishes
 
@@ -72,9 +78,7 @@ def _obtain(model: Trainable, bench: Benchmark, context: RunContext, run_dir: Pa
                 run_dir.mkdir(parents=True, exist_ok=True)
                 shutil.move(str(entry.partial), str(run_dir / "checkpoints"))
             shutil.rmtree(entry.partial, ignore_errors=True)
-        if manifest is None:
-            if is_zero:
-                log.info("%s: nothing exported (trainer.fast_dev_run)", model.name)
+        if manifest is None:  # a DDP rank other than 0
             return None
         return {"model": model.name, **manifest, "run_dir": str(run_dir)}
 
@@ -93,6 +97,8 @@ def fit_and_publish(model: Trainable, bench: Benchmark, context: RunContext, run
     """``train model=<name>``: fit ``model`` and publish it as its cache entry; the entry's folder, or None
     (nothing exported). An entry that is already there and verifies is returned as it is (the key fixes
     the weights: training again would give the same ones)."""
+    if context.trainer.get("fast_dev_run"):
+        return _obtain(model, bench, context, run_dir, may_build=None)
     entry = cache_entry(model, bench, context)
     if rank_zero_only.rank == 0 and verify_entry(entry.folder, {"key": entry.payload}).ok:
         log.info("%s: already trained for this benchmark and config: %s", model.name, entry.folder)

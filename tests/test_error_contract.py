@@ -1,0 +1,316 @@
+# ruff: noqa: E501 - the table of cases reads best one case per line
+"""The error contract, walked over a table of bad inputs (format, config, cache): for each one the CLI
+exits with status 2, prints one line ``error: ...`` naming the key, file, record or field, prints no
+traceback, and writes nothing (no run folder, no cache entry; the stat index of file hashes under
+``<cache>/digests/`` is a hash cache and not counted).
+
+The runs are in-process (``lcdicd_zoo.cli.main``), the way ``python -m lcdicd_zoo`` runs them, to keep
+the table fast; tests/test_cli.py runs the same entry point in subprocesses.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import shutil
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+import torch
+from conftest import write_small_benchmark
+
+from lcdicd_zoo.cli import main
+
+#: small models on the tiny preset: the cache the cache cases damage is built in seconds
+SMALL = [
+    "data=synthetic_tiny",
+    "eval.db_size=all",
+    "eval.progress=false",
+    "eval.n_overlays=0",
+    "eval.pixel_metrics=false",
+    "trainer.enable_progress_bar=false",
+    "generic_ae.max_epochs=1",
+    "generic_ae.module.net.channels=[8,8]",
+    "generic_ae.module.net.input_size=[32,32]",
+    "ae_baseline.k=2",
+    "ae_baseline.max_epochs=1",
+    "ae_baseline.kmeans.n_init=1",
+    "ae_baseline.module.net.channels=[8,8]",
+    "ae_baseline.module.net.input_size=[32,32]",
+]
+NO_GPU = not torch.cuda.is_available()
+
+
+def run_cli(args: list[str], cwd: Path, cache: Path, monkeypatch: pytest.MonkeyPatch) -> tuple[int, str]:
+    """``python -m lcdicd_zoo *args`` in-process: (exit status, stdout + stderr)."""
+    monkeypatch.chdir(cwd)
+    monkeypatch.setenv("LCDICD_ZOO_CACHE", str(cache))
+    monkeypatch.setattr(sys, "argv", ["lcdicd_zoo"])
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
+        try:
+            main(args)
+            code = 0
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else 1
+    return code, out.getvalue()
+
+
+def snapshot(root: Path) -> dict[str, tuple[int, int]]:
+    """Every file and folder under ``root`` with (size, mtime), less the hash index of ``digests/``."""
+    return {
+        str(p.relative_to(root)): (p.stat().st_size, p.stat().st_mtime_ns) if p.is_file() else (-1, 0)
+        for p in sorted(root.rglob("*"))
+        if "digests" not in p.relative_to(root).parts
+    }
+
+
+@dataclass
+class Case:
+    """One bad input: the command line (``{x}`` filled from the world), what the one line must say, and
+    an optional ``setup(world, case_dir)`` that makes the bad file or damages the cache."""
+
+    name: str
+    args: list[str]
+    says: str
+    setup: Callable[[dict, Path], dict] | None = None
+    needs_cache: bool = False
+    marks: list = field(default_factory=list)
+
+
+def _bad_folder(edit: Callable[[dict, Path], None]) -> Callable[[dict, Path], dict]:
+    def setup(world: dict, case_dir: Path) -> dict:
+        root = case_dir / "bench"
+        data = write_small_benchmark(root)
+        edit(data, root)
+        if (root / "annotations.json").exists() and not getattr(edit, "raw", False):
+            (root / "annotations.json").write_text(json.dumps(data), encoding="utf-8")
+        return {"bench": root}
+
+    return setup
+
+
+def _raw(edit: Callable[[dict, Path], None]) -> Callable[[dict, Path], None]:
+    edit.raw = True
+    return edit
+
+
+def _set(section: str, index: int, key: str, value: object) -> Callable[[dict, Path], None]:
+    return lambda d, root: d[section][index].__setitem__(key, value)
+
+
+def _cached(damage: Callable[[Path], None]) -> Callable[[dict, Path], dict]:
+    """A copy of the populated cache with one damage done to it."""
+
+    def setup(world: dict, case_dir: Path) -> dict:
+        cache = case_dir / "cache"
+        shutil.copytree(world["cache"], cache)
+        damage(cache)
+        return {"cache": cache}
+
+    return setup
+
+
+def _one(cache: Path, pattern: str) -> Path:
+    hits = sorted(cache.glob(pattern))
+    assert hits, pattern
+    return hits[0]
+
+
+def _flip(pattern: str, n: int = 64) -> Callable[[Path], None]:
+    def damage(cache: Path) -> None:
+        path = _one(cache, pattern)
+        data = bytearray(path.read_bytes())
+        mid = len(data) // 2
+        data[mid : mid + n] = bytes(255 - b for b in data[mid : mid + n])
+        path.write_bytes(bytes(data))
+
+    return damage
+
+
+def _truncate(pattern: str, size: int) -> Callable[[Path], None]:
+    return lambda cache: _one(cache, pattern).write_bytes(_one(cache, pattern).read_bytes()[:size])
+
+
+def _given_damaged(world: dict, case_dir: Path) -> dict:
+    given = case_dir / "given"
+    shutil.copytree(_one(world["cache"], "models/generic_ae/*/manifest.json").parent, given)
+    _flip("model.pt")(given)
+    return {"given": given}
+
+
+REFUSE = [*SMALL, "cache_on_mismatch=refuse", "eval.train_missing=false"]
+FOLDER = ["benchmark", "data=folder", "data.root={bench}"]
+
+CASES = [
+    # ---------------------------------------------------------------- config: types and ranges
+    Case("db_size abc", ["eval", "eval.db_size=abc"], "eval.db_size: expected a positive int or 'all', got 'abc'"),
+    Case("db_size float", ["eval", "eval.db_size=10.7"], "eval.db_size: expected a positive int or 'all', got 10.7"),
+    Case("db_size zero", ["eval", "eval.db_size=0"], "eval.db_size: expected a positive int or 'all', got 0"),
+    Case("db_size bool", ["eval", "eval.db_size=true"], "eval.db_size: expected a positive int or 'all', got True"),
+    Case("cell_px 0", ["eval", "eval.cell_px=0"], "eval.cell_px: expected a positive int, got 0"),
+    Case("seed abc", ["eval", "seed=abc"], "seed: expected an int in [0, 4294967295], got 'abc'"),
+    Case("seed negative", ["eval", "seed=-1"], "seed: expected an int in [0, 4294967295], got -1"),
+    Case("device foo", ["eval", "eval.device=foo"], "eval.device: expected cpu, cuda, cuda:<index> or mps, got 'foo'"),
+    Case("device cuda", ["eval", "eval.device=cuda"], "eval.device: 'cuda' needs a CUDA GPU",
+         marks=[pytest.mark.skipif(not NO_GPU, reason="this machine has a GPU")]),
+    Case("n_overlays -1", ["eval", "eval.n_overlays=-1"], "eval.n_overlays: expected a non-negative int, got -1"),
+    Case("fractions empty", ["eval", "eval.fractions=[]"], "eval.fractions: expected a non-empty list of numbers in (0, 100], got []"),
+    Case("threshold 1.5", ["eval", "eval.thresholds=[0.5,1.5]"], "eval.thresholds[1]: expected a number in (0, 1], got 1.5"),
+    Case("mode", ["eval", "eval.mode=area"], "eval.mode: expected one of 'coverage', 'iou', got 'area'"),
+    Case("setting", ["eval", "eval.setting=gt"], "eval.setting: expected one of 'simultaneous', 'gt_viewpoint', got 'gt'"),
+    Case("recall_at 0", ["eval", "eval.recall_at=[1,0]"], "eval.recall_at[1]: expected a positive int, got 0"),
+    Case("max_queries 0", ["eval", "eval.max_queries=0"], "eval.max_queries: expected a positive int or null, got 0"),
+    Case("loc_memory -1", ["eval", "eval.loc_memory_mb=-1"], "eval.loc_memory_mb: expected a number in [0, inf], got -1"),
+    Case("eval typo", ["eval", "+eval.db_sise=5"], "eval.db_sise: unknown key; eval has cell_px, db_size,"),
+    Case("methods empty", ["eval", "methods=[]"], "methods: expected a non-empty list of strings, got []"),
+    Case("methods unknown", ["eval", "methods=[lcdicd,nope]"], "methods: unknown method 'nope'; configured: ['ae_baseline', 'lcdicd', 'oracle', 'random']"),
+    Case("methods twice", ["eval", "methods=[random,random]"], "methods: lists a method twice: ['random', 'random']"),
+    Case("gt_reference needs gt", ["eval", "method.ae_baseline.selection=gt_reference"], "method.ae_baseline.selection=gt_reference needs the GT reference"),
+    Case("lcdicd distance", ["eval", "method.lcdicd.distance=fast"], "method.lcdicd.distance: expected one of 'exact', 'mm', got 'fast'"),
+    Case("unknown key", ["eval", "no_such_key=3"], "Could not override 'no_such_key'. To append to your config use +no_such_key=3"),
+    Case("unknown option", ["eval", "data=nope"], "Could not find 'data/nope'"),
+    Case("cache_on_mismatch", ["eval", "cache_on_mismatch=maybe"], "cache_on_mismatch: expected one of 'rebuild', 'refuse', got 'maybe'"),
+    Case("cache_dir is a file", ["eval", "cache_dir={file}"], "cache_dir: {file} is a file, not a folder"),
+    Case("export_dir is a file", ["benchmark", "data.export_dir={file}"], "data.export_dir: {file} is a file, not a folder"),
+    Case("export_dir under a file", ["benchmark", "data.export_dir={file}/x"], "data.export_dir: {file}/x cannot be created: {file} is a file"),
+    Case("workers 0", ["benchmark", "data.workers=0"], "data.workers: expected a positive int, got 0"),
+    Case("generator width", ["benchmark", "data.generator.image_width=-5"], "data.generator.image_width: must be >= 16, got -5"),
+    Case("trainer gpu", ["train", "trainer.accelerator=gpu"], "trainer.accelerator: 'gpu' needs a CUDA GPU",
+         marks=[pytest.mark.skipif(not NO_GPU, reason="this machine has a GPU")]),
+    Case("trainer accelerator", ["train", "trainer.accelerator=quantum"], "trainer.accelerator: expected cpu | gpu | cuda | mps | tpu | auto, got 'quantum'"),
+    Case("trainer max_epochs", ["eval", "trainer.max_epochs=3"], "trainer.max_epochs: the epoch budget belongs to the model"),
+    Case("trainer devices", ["train", "trainer.devices=0"], "trainer.devices: expected a positive int or one of -1, 'auto' or a non-empty list"),
+    Case("trainer precision", ["train", "trainer.precision=8"], "trainer.precision: expected a Lightning precision"),
+    Case("trainer reserved", ["train", "+trainer.logger=false"], "trainer.logger is set by lcdicd_zoo itself"),
+    Case("max_epochs 0", ["train", "generic_ae.max_epochs=0"], "generic_ae.max_epochs: expected a positive int, got 0"),
+    Case("batch_size abc", ["train", "generic_ae.batch_size=abc"], "generic_ae.batch_size: expected a positive int, got 'abc'"),
+    Case("val_fraction 1", ["train", "generic_ae.val_fraction=1.0"], "generic_ae.val_fraction: expected a number in [0, 1), got 1.0"),
+    Case("input_size", ["train", "generic_ae.module.net.input_size=[100,100]"], "generic_ae.module.net.input_size: [100, 100] must be divisible by 2**len(channels) = 16"),
+    Case("kernel even", ["train", "generic_ae.module.net.kernel_size=4"], "generic_ae.module.net.kernel_size: expected an odd positive int, got 4"),
+    Case("norm", ["train", "generic_ae.module.net.norm=layer"], "generic_ae.module.net.norm: expected one of 'batch', 'instance', 'group', 'none', got 'layer'"),
+    Case("k 0", ["train", "model=ae_baseline", "ae_baseline.k=0"], "ae_baseline.k: expected a positive int, got 0"),
+    Case("variant", ["train", "model=ae_baseline", "ae_baseline.variant=both"], "ae_baseline.variant: expected one of 'generic', 'season_specific', got 'both'"),
+    Case("model unknown", ["train", "model=nope"], "Could not find 'model/nope'"),
+    Case("checkpoint missing", ["eval", "generic_ae.checkpoint={root}/nowhere"], "generic_ae.checkpoint: no folder {root}/nowhere"),
+    Case("thumbnail size", ["eval", "feature=thumbnail", "feature.size=[8]"], "feature.size: expected a list of 2 positive ints, got [8]"),
+    Case("preview rows", ["benchmark", "preview.n_queries=0"], "preview.n_queries: expected a positive int, got 0"),
+    Case("speed sizes", ["speed", "speed.sizes=[100,0]"], "speed.sizes[1]: expected a positive int, got 0"),
+    Case("speed device", ["speed", "speed.device=tpu"], "speed.device: expected cpu, cuda, cuda:<index> or mps, got 'tpu'"),
+    Case("export out missing", ["export"], "out: required: name the folder to write to, out=/path/to/folder"),
+    Case("export out file", ["export", "out={file}"], "out: {file} is a file, not a folder"),
+    Case("export opset", ["export", "out={root}/o", "export.opset=11"], "export.opset: expected an int in [16, 20], got 11"),
+    Case("list group", ["list", "no_group"], "no config group 'no_group'"),
+    # ---------------------------------------------------------------- format: data=folder benchmarks
+    Case("folder without root", ["benchmark", "data=folder"], "data.root: required: data=folder needs data.root=/path/to/benchmark"),
+    Case("folder missing", ["benchmark", "data=folder", "data.root={root}/none"], "data.root: no folder {root}/none"),
+    Case("folder is a file", ["benchmark", "data=folder", "data.root={file}"], "data.root: {file} is a file"),
+    Case("no annotations.json", FOLDER, "holds no annotations.json",
+         setup=_bad_folder(lambda d, root: (root / "annotations.json").unlink())),
+    Case("invalid JSON", FOLDER, "annotations.json: invalid JSON: Expecting",
+         setup=_bad_folder(_raw(lambda d, root: (root / "annotations.json").write_text('{"info": ')))),
+    Case("not UTF-8", FOLDER, "annotations.json: not UTF-8 text (byte 16: invalid start byte)",
+         setup=_bad_folder(_raw(lambda d, root: (root / "annotations.json").write_bytes(b'{"info": {"n": "\xff"}}')))),
+    Case("top level list", FOLDER, "annotations.json: top level must be a JSON object",
+         setup=_bad_folder(_raw(lambda d, root: (root / "annotations.json").write_text("[]")))),
+    Case("version 2", FOLDER, "annotations.json: info.version is '2', this reader reads version '1'",
+         setup=_bad_folder(lambda d, root: d["info"].__setitem__("version", "2"))),
+    Case("file_name missing", FOLDER, "annotations.json: images[0] (id=1), field 'file_name': missing key",
+         setup=_bad_folder(lambda d, root: d["images"][0].pop("file_name"))),
+    Case("duplicate image id", FOLDER, "images[2] (id=10), field 'id': duplicate image id 10 (also images[1])",
+         setup=_bad_folder(_set("images", 2, "id", 10))),
+    Case("width string", FOLDER, "images[0] (id=1), field 'width': expected int, got '40'",
+         setup=_bad_folder(_set("images", 0, "width", "40"))),
+    Case("role", FOLDER, "images[1] (id=10), field 'role': unknown role 'reference'",
+         setup=_bad_folder(_set("images", 1, "role", "reference"))),
+    Case("bbox outside", FOLDER, "annotations[0] (id=1), field 'bbox': box [2.0, 3.0, 100.0, 8.0] lies outside image 20",
+         setup=_bad_folder(_set("annotations", 0, "bbox", [2.0, 3.0, 100.0, 8.0]))),
+    Case("bbox huge", FOLDER, "annotations[0] (id=1), field 'bbox': number too large",
+         setup=_bad_folder(_set("annotations", 0, "bbox", [10**400, 0, 1, 1]))),
+    Case("change kind", FOLDER, "annotations[1] (id=2), field 'change': unknown change kind 'moved'",
+         setup=_bad_folder(_set("annotations", 1, "change", "moved"))),
+    Case("pair to a query", FOLDER, "pairs[0], field 'reference_id': image 21 has role 'query', expected 'map'",
+         setup=_bad_folder(_set("pairs", 0, "reference_id", 21))),
+    Case("query without pair", FOLDER, "images id=21: query image has no entry in 'pairs'",
+         setup=_bad_folder(lambda d, root: d["pairs"].pop())),
+    Case("image missing", FOLDER, "img/map_1.png: image file missing",
+         setup=_bad_folder(lambda d, root: (root / "img" / "map_1.png").unlink())),
+    Case("image undecodable", FOLDER, "img/map_1.png: image file cannot be decoded",
+         setup=_bad_folder(lambda d, root: (root / "img" / "map_1.png").write_bytes(b"not a png"))),
+    Case("image size", FOLDER, "images id=11 ('img/map_1.png'), fields 'width'/'height': declared 41x30, file is 40x30",
+         setup=_bad_folder(_set("images", 2, "width", 41))),
+    Case("export_dir is root", [*FOLDER, "data.export_dir={bench}"], "data.export_dir: the same folder as data.root",
+         setup=_bad_folder(lambda d, root: None)),
+    # ---------------------------------------------------------------- cache: damaged entries, refused
+    Case("model.pt flipped", ["eval", *REFUSE, "methods=[lcdicd]"], "generic_ae/{key} is damaged (model.pt: content differs from the manifest (sha256)); cache_on_mismatch=refuse",
+         setup=_cached(_flip("models/generic_ae/*/model.pt")), needs_cache=True),
+    Case("model.pt truncated", ["eval", *REFUSE, "methods=[lcdicd]"], "is damaged (model.pt: 100 bytes, the manifest records",
+         setup=_cached(_truncate("models/generic_ae/*/model.pt", 100)), needs_cache=True),
+    Case("model.pt empty", ["eval", *REFUSE, "methods=[lcdicd]"], "is damaged (model.pt: 0 bytes, the manifest records",
+         setup=_cached(_truncate("models/generic_ae/*/model.pt", 0)), needs_cache=True),
+    Case("manifest invalid", ["eval", *REFUSE, "methods=[ae_baseline]"], "is damaged (manifest.json is not valid JSON (JSONDecodeError))",
+         setup=_cached(lambda c: _one(c, "models/ae_baseline/*/manifest.json").write_text("{")), needs_cache=True),
+    Case("cluster file missing", ["eval", *REFUSE, "methods=[ae_baseline]"], "is damaged (clusters/all_01.pt: file missing)",
+         setup=_cached(lambda c: _one(c, "models/ae_baseline/*/clusters/all_01.pt").unlink()), needs_cache=True),
+    Case("map features truncated", ["eval", *REFUSE, "methods=[lcdicd]"], "is damaged (features.pt: 1000 bytes, the manifest records",
+         setup=_cached(_truncate("features/map-*/features.pt", 1000)), needs_cache=True),
+    Case("map features flipped", ["eval", *REFUSE, "methods=[lcdicd]"], "features/map-{key} is damaged (features.pt: content differs",
+         setup=_cached(_flip("features/map-*/features.pt")), needs_cache=True),
+    Case("benchmark image changed", ["eval", *REFUSE, "methods=[random]"], "synthetic/tiny-{key} is damaged (images/route/p00000_",
+         setup=_cached(_flip("synthetic/tiny-*/images/route/p00000_*.png", 8)), needs_cache=True),
+    Case("benchmark annotations", ["eval", *REFUSE, "methods=[random]"], "is damaged (annotations.json: content differs from the manifest (sha256))",
+         setup=_cached(_flip("synthetic/tiny-*/annotations.json", 1)), needs_cache=True),
+    Case("given checkpoint damaged", ["eval", *SMALL, "methods=[lcdicd]", "generic_ae.checkpoint={given}"], "generic_ae.checkpoint={given}: damaged (model.pt: content differs from the manifest (sha256))",
+         setup=lambda w, d: {**_cached(lambda c: None)(w, d), **_given_damaged(w, d)}, needs_cache=True),
+]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """A plain file, and a cache populated by one small eval (benchmark, both models, map features)."""
+    root = tmp_path_factory.mktemp("world")
+    (root / "a_file").write_text("not a folder")
+    cache, work = root / "cache", root / "work"
+    work.mkdir()
+    mp = pytest.MonkeyPatch()
+    try:
+        code, text = run_cli(["eval", *SMALL, "methods=[lcdicd,ae_baseline]"], work, cache, mp)
+    finally:
+        mp.undo()
+    assert code == 0, text[-3000:]
+    return {"root": root, "file": root / "a_file", "cache": cache}
+
+
+def test_the_table_has_at_least_40_bad_inputs() -> None:
+    assert len(CASES) >= 40 and len({c.name for c in CASES}) == len(CASES)
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.name, marks=c.marks) for c in CASES])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(
+    case: Case, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, request: pytest.FixtureRequest
+) -> None:
+    world = request.getfixturevalue("world") if case.needs_cache else {
+        "root": tmp_path, "file": tmp_path / "a_file"}  # fmt: skip
+    if not case.needs_cache:
+        world["file"].write_text("not a folder")
+    places = {"root": tmp_path, "file": world["file"], "cache": tmp_path / "cache"}
+    if case.setup is not None:
+        places.update(case.setup(world, tmp_path))
+    args = [a.format(**places) for a in case.args]
+    (tmp_path / "work").mkdir()
+    before = snapshot(tmp_path)
+    code, text = run_cli(args, tmp_path / "work", places["cache"], monkeypatch)
+    parts = case.says.format(**places, key="\0").split("\0")  # {key}: an entry's hash, any
+    lines = [ln for ln in text.splitlines() if ln.startswith("error: ")]
+    assert code == 2, text[-3000:]
+    assert "Traceback" not in text, text[-3000:]
+    assert len(lines) == 1, text[-3000:]
+    at = 0
+    for part in parts:
+        assert part in lines[0][at:], (lines[0], parts)
+        at = lines[0].index(part, at) + len(part)
+    assert snapshot(tmp_path) == before, "something was written"

@@ -1,0 +1,83 @@
+"""Typed configs (lcdicd_zoo.schema): every shipped config passes, wrong values fail with one line that
+says what was expected, and a user's own component configs pass through to their constructors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal
+
+import pytest
+from helpers import compose
+from omegaconf import OmegaConf, open_dict
+
+from lcdicd_zoo.cli import COMMANDS, config_dir
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.schema import validate
+from lcdicd_zoo.schema.types import Len, Max, Min, describe
+
+CONF = config_dir()
+REQUIRED = {"export": ["out=/tmp/x"], "benchmark": []}
+
+
+def test_the_words_for_each_type() -> None:
+    """describe() is what every message says after 'expected'."""
+    PositiveInt = Annotated[int, Min(1)]
+    assert describe(PositiveInt | Literal["all"]) == "a positive int or 'all'"
+    assert describe(Annotated[int, Min(0)]) == "a non-negative int"
+    assert describe(Annotated[float, Min(0, open=True), Max(1)]) == "a number in (0, 1]"
+    assert describe(Annotated[int, Min(0), Max(2**32 - 1)]) == "an int in [0, 4294967295]"
+    assert describe(Annotated[list[PositiveInt], Len(1)]) == "a non-empty list of positive ints"
+    assert describe(Annotated[list[PositiveInt], Len(2, 2)]) == "a list of 2 positive ints"
+    assert describe(Literal["coverage", "iou"]) == "one of 'coverage', 'iou'"
+    assert describe(str | None) == "a string or null"
+
+
+@pytest.mark.parametrize("command", sorted(COMMANDS))
+def test_every_shipped_command_config_passes(command: str) -> None:
+    cfg = compose(COMMANDS[command].config_name, REQUIRED.get(command, []), return_hydra_config=True)
+    model = cfg.hydra.runtime.choices.get("model") if command in ("train", "export") else None
+    validate(command, cfg, model=model)
+
+
+@pytest.mark.parametrize(
+    "group",
+    ["proposal", "fusion", "pooling", "feature", "data", "ae_variant", "experiment", "model", "trainer"],
+)
+def test_every_group_option_passes(group: str) -> None:
+    for option in sorted(p.stem for p in (CONF / group).glob("*.yaml")):
+        command = "train" if group == "model" else "eval"
+        override = f"+{group}={option}" if group in ("ae_variant", "experiment") else f"{group}={option}"
+        extra = [f"data.root={CONF}"] if option == "folder" else []  # any folder: only its existence counts
+        cfg = compose(command, [override, *extra], return_hydra_config=True)
+        if option == "folder":
+            with open_dict(cfg):
+                cfg.data.root = str(Path(__file__).parent / "golden")  # no annotations.json: refused below
+            with pytest.raises(ConfigError, match=r"data.root: .* holds no annotations.json"):
+                validate(command, cfg)
+            continue
+        validate(command, cfg, model=option if group == "model" else None)
+
+
+def test_a_users_own_component_passes_unchecked() -> None:
+    """The README recipe's config (a _target_ of the user's package, keys of its own) is not the schema's
+    to judge; the shipped ones next to it still are."""
+    cfg = compose("eval")
+    with open_dict(cfg):
+        cfg.feature = OmegaConf.create(
+            {"_target_": "mypkg.colorhist.ColorHistogram", "bins": 6, "size": [24, 24]}
+        )
+    validate("eval", cfg)
+    with open_dict(cfg):
+        cfg.proposal = OmegaConf.create({"_target_": "lcdicd_zoo.proposals.grid.Grid5Proposals", "n": 3})
+    with pytest.raises(ConfigError, match=r"^proposal.n: unknown key; proposal has _target_$"):
+        validate("eval", cfg)
+
+
+def test_the_python_api_validates_too(tmp_path: Path) -> None:
+    """``commands.eval.run`` (not only the CLI) refuses a bad value before any work."""
+    from lcdicd_zoo.commands.eval import run
+
+    cfg = compose("eval", ["eval.cell_px=0", f"output_dir={tmp_path / 'out'}", f"data.cache_dir={tmp_path}"])
+    with pytest.raises(ConfigError, match=r"^eval.cell_px: expected a positive int, got 0$"):
+        run(cfg)
+    assert not list(tmp_path.iterdir())
