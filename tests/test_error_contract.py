@@ -61,12 +61,15 @@ def run_cli(args: list[str], cwd: Path, cache: Path, monkeypatch: pytest.MonkeyP
 
 
 def snapshot(root: Path) -> dict[str, tuple[int, int]]:
-    """Every file and folder under ``root`` with (size, mtime), less the hash index of ``digests/``."""
-    return {
-        str(p.relative_to(root)): (p.stat().st_size, p.stat().st_mtime_ns) if p.is_file() else (-1, 0)
+    """Every file under ``root`` with (size, mtime), and every folder holding one, less the hash index
+    of ``<cache>/digests/``."""
+    files = {
+        p.relative_to(root): (p.stat().st_size, p.stat().st_mtime_ns)
         for p in sorted(root.rglob("*"))
-        if "digests" not in p.relative_to(root).parts
+        if p.is_file() and "digests" not in p.relative_to(root).parts
     }
+    folders = {parent: (-1, 0) for f in files for parent in f.parents if parent != Path(".")}
+    return {str(k): v for k, v in sorted({**files, **folders}.items())}
 
 
 @dataclass
@@ -97,6 +100,11 @@ def _bad_folder(edit: Callable[[dict, Path], None]) -> Callable[[dict, Path], di
 def _raw(edit: Callable[[dict, Path], None]) -> Callable[[dict, Path], None]:
     edit.raw = True
     return edit
+
+
+def _no_queries(data: dict, root: Path) -> None:
+    data["images"] = [im for im in data["images"] if im["role"] != "query"]
+    data["annotations"], data["pairs"] = [], []
 
 
 def _set(section: str, index: int, key: str, value: object) -> Callable[[dict, Path], None]:
@@ -243,6 +251,8 @@ CASES = [
          setup=_bad_folder(lambda d, root: (root / "img" / "map_1.png").write_bytes(b"not a png"))),
     Case("image size", FOLDER, "images id=11 ('img/map_1.png'), fields 'width'/'height': declared 41x30, file is 40x30",
          setup=_bad_folder(_set("images", 2, "width", 41))),
+    Case("eval without queries", ["eval", "data=folder", "data.root={bench}", "methods=[random]"], "the benchmark has no query images to evaluate",
+         setup=_bad_folder(_no_queries)),
     Case("export_dir is root", [*FOLDER, "data.export_dir={bench}"], "data.export_dir: the same folder as data.root",
          setup=_bad_folder(lambda d, root: None)),
     # ---------------------------------------------------------------- cache: damaged entries, refused
@@ -314,3 +324,19 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(
         assert part in lines[0][at:], (lines[0], parts)
         at = lines[0].index(part, at) + len(part)
     assert snapshot(tmp_path) == before, "something was written"
+
+
+def test_a_benchmark_without_queries_is_summarised_without_a_preview(tmp_path: Path, monkeypatch) -> None:
+    """Not an error for ``benchmark`` (a map-only folder is valid format v1): the summary, no preview
+    sheet and no traceback (before, the preview raised after the summary was printed)."""
+    places = _bad_folder(_no_queries)({}, tmp_path)
+    code, text = run_cli(["benchmark", "data=folder", f"data.root={places['bench']}", f"hydra.run.dir={tmp_path / 'run'}"],
+                         tmp_path, tmp_path / "cache", monkeypatch)  # fmt: skip
+    assert code == 0 and "Traceback" not in text, text[-2000:]
+    assert "preview sheet: none written (the benchmark has no query images)" in text
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == [
+        ".hydra",
+        "benchmark.log",
+        "summary.json",
+        "summary.md",
+    ]

@@ -14,7 +14,7 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.data.content import content_digest, index_for
 from lcdicd_zoo.data.format_v1 import Benchmark, load_benchmark, write_benchmark
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.store import StatIndex, clean_stale, obtain
+from lcdicd_zoo.store import StatIndex, obtain
 
 log = logging.getLogger(__name__)
 
@@ -75,7 +75,6 @@ def _load_synthetic(
         return {"kind": "synthetic_benchmark", "preset": str(data_cfg.get("preset") or "custom")}
 
     t0 = time.perf_counter()
-    clean_stale(root.parent)  # temporaries of killed generations (of any preset)
     obtain(
         root,
         build,

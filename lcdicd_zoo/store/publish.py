@@ -139,6 +139,7 @@ def obtain(
     """
     if on_mismatch not in ON_MISMATCH:
         raise ValueError(f"on_mismatch must be one of {ON_MISMATCH}, got {on_mismatch!r}")
+    clean_stale(entry.parent)  # killed runs' temporaries beside it (never a live writer's)
     verdict = verify_entry(entry, expected, hasher)
     if verdict.ok:
         return entry
