@@ -31,7 +31,14 @@ eval:
   mode: coverage             # coverage: area(B ∩ selected)/area(B) (paper); iou: IoU(B, touching selected components)
   recall_at: [1, 5, 10]      # K of the LCD recall@K
   max_queries: null          # evaluate a seeded subset of this many queries (null: all of them)
-  pixel_metrics: true        # also pixel AUROC / AP against box masks (beyond the paper)
+  pixel_metrics: true        # also pixel AUROC / AP against the GT regions (beyond the paper)
+  field:                     # the change-detection field's metrics (README, "Evaluation"); thresholds are fractions tau of each method's label-free LoC range [lo, hi]
+    enabled: true            # pixel P / R / F1 / IoU and F1max (global and per-image), AUPRO, box (and mask) AP
+    tau: 0.5                 # fixed pixel threshold: changed iff LoC >= lo + tau (hi - lo)
+    box_tau: 0.5             # change boxes = connected components of LoC >= lo + box_tau (hi - lo), score = max LoC
+    num_bins: 1000           # thresholds (equal-width bin edges of [lo, hi]) tried for F1max and the AUPRO curve
+    fpr_limit: 0.3           # AUPRO integrates the per-region overlap up to this false-positive rate (anomalib: 0.3)
+    iou_threshold: 0.5       # a change box (or mask) matches an annotation at IoU >= this (AP@0.5)
   save_loc: false            # write every query's LoC map per method as loc/<method>.npz (key: query image id)
   n_overlays: 6              # LoC heat-map overlays written to overlays/ (evenly spread over the queries)
   loc_memory_mb: 1024        # LoC maps kept in RAM per method before spilling to a temporary folder

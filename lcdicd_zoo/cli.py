@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import re
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -48,6 +49,19 @@ COMMANDS: dict[str, Command] = {
             "lcdicd_zoo.commands.eval:run",
             "eval",
             "run change detectors head to head (top-X,Y protocol); write tables, figures, metrics.json",
+        ),
+        Command(
+            "convert",
+            "lcdicd_zoo.commands.convert:run",
+            "convert",
+            "convert <format> SRC DST: a dataset's native layout (pairs, vl_cmu_cd, pcd, changesim, nclt) "
+            "-> format v1",
+        ),
+        Command(
+            "predict",
+            "lcdicd_zoo.commands.predict:run",
+            "predict",
+            "run one detector on your images: predict method=<m> query=<image|folder> map=<folder|benchmark>",
         ),
         Command(
             "speed",
@@ -115,6 +129,30 @@ def _wrap(task: Callable) -> Callable:
     return run
 
 
+def quote(value: str) -> str:
+    """``value`` as a single-quoted Hydra override value (any path: spaces, commas, ``=``, quotes)."""
+    body = re.sub(r"(\\*)'", lambda m: m.group(1) * 2 + "\\'", value)
+    body = re.sub(r"(\\+)$", lambda m: m.group(1) * 2, body)
+    return f"'{body}'"
+
+
+def convert_overrides(rest: Sequence[str]) -> list[str]:
+    """``convert <format> SRC DST [overrides]`` -> Hydra overrides (``converter=<format>``, ``convert.src``,
+    ``convert.dst``); refused when the three positional arguments are not there."""
+    positional = [a for a in rest[:3] if "=" not in a and not a.startswith("-")]
+    if len(positional) < 3 and not any(a.startswith("-") for a in rest):
+        print(
+            "error: usage: python -m lcdicd_zoo convert <format> SRC DST [overrides]\n"
+            "formats: pairs, vl_cmu_cd, pcd, changesim, nclt (python -m lcdicd_zoo list converter)",
+            file=sys.stderr,
+        )
+        sys.exit(2)
+    if len(positional) < 3:
+        return list(rest)  # --help, --cfg job, ... with the arguments given as overrides
+    fmt, src, dst = positional
+    return [f"converter={fmt}", f"convert.src={quote(src)}", f"convert.dst={quote(dst)}", *rest[3:]]
+
+
 def run_command(name: str, overrides: Sequence[str]) -> None:
     import hydra
 
@@ -139,6 +177,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         name, rest = args[0], args[1:]
         if name == "list" and rest and "=" not in rest[0] and not rest[0].startswith("-"):
             rest = [f"list.group={rest[0]}", *rest[1:]]  # `list feature` reads as `list list.group=feature`
+        elif name == "convert":
+            rest = convert_overrides(rest)
     elif os.environ.get(COMMAND_ENV) in COMMANDS and (
         not args or not args[0].startswith("-") and "=" in args[0]
     ):

@@ -47,6 +47,8 @@ class ChangeDetector(ABC):
 
     #: whether ``predict`` returns viewpoint hypotheses (then LCD metrics are reported)
     retrieves: bool = False
+    #: whether it reads the benchmark's annotations (a sanity ceiling; ``predict`` refuses it)
+    reads_ground_truth: bool = False
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:  # noqa: B027 - optional hook
         """Called once before any query (index the map, load or train artefacts)."""

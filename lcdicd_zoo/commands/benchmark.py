@@ -10,7 +10,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from lcdicd_zoo.data.preview import write_preview
 from lcdicd_zoo.data.source import load_from_config
-from lcdicd_zoo.data.summary import resolution_line, summarize
+from lcdicd_zoo.data.summary import report_text, summarize
 
 log = logging.getLogger(__name__)
 
@@ -25,16 +25,8 @@ def run(cfg: DictConfig) -> dict:
         else f"loaded and validated in {report.seconds:.1f} s"
     )
     tables = summarize(bench)
-    lines = [
-        f"# Benchmark {bench.info.get('name', bench.root.name)}",
-        "",
-        f"- folder: `{bench.root}` ({how})",
-        f"- images: {len(bench.images)}; resolution: {resolution_line(bench)}",
-        f"- queries: {len(bench.by_role('query'))}; annotated changed objects: {len(bench.annotations)}",
-    ]
-    if report.exported_to:
-        lines.append(f"- exported as format v1 to `{report.exported_to}`")
-    text = "\n".join(lines) + "\n\n" + "\n\n".join(t.to_markdown() for t in tables) + "\n"
+    extra = [f"- exported as format v1 to `{report.exported_to}`"] if report.exported_to else []
+    text = report_text(bench, how, extra)
     print(text)
     preview = write_preview(
         bench,

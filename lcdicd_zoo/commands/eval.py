@@ -30,7 +30,9 @@ from lcdicd_zoo.evaluation.engine import (
     sample_query_candidates,
     select_queries,
 )
+from lcdicd_zoo.evaluation.field_metrics import FieldSettings
 from lcdicd_zoo.evaluation.figures import write_figures
+from lcdicd_zoo.evaluation.regions import uses_segmentation
 from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
 from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
 from lcdicd_zoo.training.trainer import trainer_kwargs
@@ -71,6 +73,7 @@ def settings_from(cfg: DictConfig) -> EvalSettings:
         pixel_metrics=bool(e.pixel_metrics),
         loc_memory_mb=float(e.loc_memory_mb),
         seed=int(cfg.seed),
+        field_metrics=FieldSettings(**to_plain(e.field)) if "field" in e else FieldSettings(),
     )
 
 
@@ -112,6 +115,17 @@ def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name
     )
 
 
+def check_lcd_only(bench: Benchmark, detectors: dict[str, ChangeDetector], settings: EvalSettings) -> None:
+    """An LCD-only benchmark scores LCD alone: every method must retrieve, in the simultaneous setting."""
+    others = [n for n, d in detectors.items() if not d.retrieves]
+    if others or settings.setting != "simultaneous":
+        raise ConfigError(
+            f"{bench.root} is an LCD-only benchmark (info.changes_annotated is false): only LCD is "
+            f"scored, so every method must retrieve and eval.setting must be simultaneous; methods that "
+            f"do not retrieve: {others} (e.g. methods=[lcdicd])"
+        )
+
+
 def build(cfg: DictConfig) -> EvalPlan:
     """Check the config and build the methods (before any slow work), then load the benchmark and
     pick the queries and their candidates."""
@@ -123,6 +137,8 @@ def build(cfg: DictConfig) -> EvalPlan:
     t_start = time.perf_counter()
     bench, report = load_from_config(cfg.data, progress=bool(cfg.eval.progress))
     t_eval = time.perf_counter()
+    if not bench.changes_annotated:
+        check_lcd_only(bench, detectors, settings)
     queries = select_queries(bench, settings.max_queries, settings.seed)
     candidates = sample_query_candidates(bench, queries, settings)
     log.info(
@@ -180,8 +196,9 @@ def write(cfg: DictConfig, plan: EvalPlan, results: list[MethodResult]) -> dict[
     """Tables, per-object CSV, figures, LoC maps (``eval.save_loc``) and ``metrics.json``; returns the
     metrics. Releases the results' LoC maps."""
     out_dir = plan.out_dir
-    tables = result_tables(results)
-    write_tables(tables, out_dir)
+    tables = result_tables(results, masks=uses_segmentation(plan.bench, plan.queries))
+    has_table_b = results[0].topx is not None
+    write_tables(tables, out_dir, table_b_first=has_table_b)
     write_per_object(plan.bench, results, out_dir / "per_object.csv")
     figures = write_figures(plan.bench, results, plan.queries, int(cfg.eval.n_overlays), out_dir)
     loc_files: dict[str, str] = {}
@@ -191,7 +208,7 @@ def write(cfg: DictConfig, plan: EvalPlan, results: list[MethodResult]) -> dict[
     for r in results:
         r.locs.close()
     files = {
-        "table_b": ["table_b.md", "table_b.csv"],
+        "table_b": ["table_b.md", "table_b.csv"] if has_table_b else [],
         "per_object": "per_object.csv",
         "figures": [str(p.relative_to(out_dir)) for p in figures],
         "loc": loc_files,

@@ -27,6 +27,7 @@ GROUPS = (
     "trainer",
     "experiment",
     "ae_variant",
+    "converter",
 )
 
 

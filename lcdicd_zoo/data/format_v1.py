@@ -2,6 +2,11 @@
 
 See the README section "Benchmark format v1". Readers validate everything and raise
 :class:`FormatError` naming the file, the record and the field; nothing is skipped silently.
+
+Versions: ``1.1`` adds the change kind ``changed``, an optional COCO ``segmentation`` per annotation
+(:mod:`.masks`) and ``info.changes_annotated`` (false: an LCD-only benchmark, pairs and no
+annotations). Version ``1`` folders still read. A writer labels a file with the lowest version that
+holds its content (``1`` when it uses none of the 1.1 additions), so older readers still read it.
 """
 
 from __future__ import annotations
@@ -16,12 +21,15 @@ from typing import Any
 import cv2
 import numpy as np
 
+from lcdicd_zoo.data.masks import SegmentationError, segmentation_mask
 from lcdicd_zoo.errors import UserError
 
-FORMAT_VERSION = "1"
+FORMAT_VERSION = "1.1"  # the newest version this package reads and writes
+READABLE_VERSIONS = ("1", "1.0", "1.1")
 ANNOTATIONS_FILE = "annotations.json"
 ROLES = ("train", "map", "query")
-CHANGE_KINDS = ("appeared", "disappeared", "replaced")
+CHANGE_KINDS_1_0 = ("appeared", "disappeared", "replaced")
+CHANGE_KINDS = (*CHANGE_KINDS_1_0, "changed")  # `changed`: a change of unknown kind (1.1)
 # A box may stick out of its image by up to this many pixels (rounding of warped corners); readers clip it.
 CLIP_TOLERANCE_PX = 1.0
 
@@ -60,6 +68,8 @@ class Annotation:
     area: float
     change: str
     iscrowd: int = 0
+    #: COCO RLE dict or polygon list (1.1), in query pixels; None: the box is the region
+    segmentation: Any = field(default=None, hash=False)
 
     @property
     def xyxy(self) -> tuple[float, float, float, float]:
@@ -122,6 +132,11 @@ class Benchmark:
     def reference_of(self, query_id: int) -> int:
         return self._ref_of[query_id]
 
+    @property
+    def changes_annotated(self) -> bool:
+        """False for an LCD-only benchmark (``info.changes_annotated: false``: pairs, no annotations)."""
+        return self.info.get("changes_annotated", True) is not False
+
     def category_name(self, category_id: int) -> str:
         for c in self.categories:
             if c.id == category_id:
@@ -153,20 +168,35 @@ class Benchmark:
                 for im in self.images
             ],
             "categories": [{"id": c.id, "name": c.name} for c in self.categories],
-            "annotations": [
-                {
-                    "id": a.id,
-                    "image_id": a.image_id,
-                    "category_id": a.category_id,
-                    "bbox": [float(v) for v in a.bbox],
-                    "area": float(a.area),
-                    "iscrowd": a.iscrowd,
-                    "change": a.change,
-                }
-                for a in self.annotations
-            ],
+            "annotations": [_annotation_json(a) for a in self.annotations],
             "pairs": [{"query_id": p.query_id, "reference_id": p.reference_id} for p in self.pairs],
         }
+
+
+def _annotation_json(a: Annotation) -> dict[str, Any]:
+    out = {
+        "id": a.id,
+        "image_id": a.image_id,
+        "category_id": a.category_id,
+        "bbox": [float(v) for v in a.bbox],
+        "area": float(a.area),
+        "iscrowd": a.iscrowd,
+        "change": a.change,
+    }
+    if a.segmentation is not None:
+        out["segmentation"] = a.segmentation
+    return out
+
+
+def required_version(info: Mapping[str, Any], annotations: Iterable[Annotation]) -> str:
+    """The lowest format version that holds this content: ``1.1`` if it uses ``changed``,
+    ``segmentation`` or ``info.changes_annotated``, else ``1``."""
+    if "changes_annotated" in info:
+        return "1.1"
+    for a in annotations:
+        if a.change not in CHANGE_KINDS_1_0 or a.segmentation is not None:
+            return "1.1"
+    return "1"
 
 
 def read_rgb(path: Path, context: str = "") -> np.ndarray:
@@ -253,8 +283,18 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
     if not isinstance(info, dict):
         raise FormatError(f"{path}: top-level key 'info' missing or not an object")
     version = str(info.get("version", ""))
-    if version != FORMAT_VERSION:
-        raise FormatError(f"{path}: info.version is {info.get('version')!r}, this reader reads version '1'")
+    if version not in READABLE_VERSIONS:
+        raise FormatError(
+            f"{path}: info.version is {info.get('version')!r}; this reader reads versions "
+            f"{list(READABLE_VERSIONS)}"
+        )
+    is_1_1 = version == "1.1"
+    annotated = info.get("changes_annotated", True)
+    if "changes_annotated" in info and (not is_1_1 or not isinstance(annotated, bool)):
+        raise FormatError(
+            f"{path}: info.changes_annotated must be true or false and needs info.version '1.1', "
+            f"got {annotated!r} in version {version!r}"
+        )
 
     images: list[ImageRecord] = []
     seen: dict[int, int] = {}
@@ -325,10 +365,31 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         area = c.get("area", (int, float))
         iscrowd = c.get("iscrowd", int) if "iscrowd" in rec else 0
         change = c.get("change", str)
-        if change not in CHANGE_KINDS:
-            raise c.fail("change", f"unknown change kind {change!r}; expected one of {list(CHANGE_KINDS)}")
+        kinds = CHANGE_KINDS if is_1_1 else CHANGE_KINDS_1_0
+        if change not in kinds:
+            hint = " (`changed` needs info.version '1.1')" if change in CHANGE_KINDS else ""
+            raise c.fail("change", f"unknown change kind {change!r}; expected one of {list(kinds)}{hint}")
+        segmentation = rec.get("segmentation")
+        if segmentation is not None:
+            if not is_1_1:
+                raise c.fail("segmentation", "needs info.version '1.1'")
+            _check_region(c, segmentation, im, (x0, y0, x1, y1))
         annotations.append(
-            Annotation(aid, image_id, category_id, (x0, y0, x1 - x0, y1 - y0), float(area), change, iscrowd)
+            Annotation(
+                aid,
+                image_id,
+                category_id,
+                (x0, y0, x1 - x0, y1 - y0),
+                float(area),
+                change,
+                iscrowd,
+                segmentation,
+            )
+        )
+    if annotated is False and annotations:
+        raise FormatError(
+            f"{path}: info.changes_annotated is false (an LCD-only benchmark) but there are "
+            f"{len(annotations)} annotations"
         )
 
     pairs: list[Pair] = []
@@ -357,6 +418,27 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
             )
 
     return Benchmark(root, info, images, categories, annotations, pairs)
+
+
+def _check_region(c: _Checker, segmentation: Any, im: ImageRecord, xyxy: tuple[float, ...]) -> None:
+    """A segmentation must be valid for its image, hold at least one pixel and lie inside the bbox."""
+    try:
+        mask = segmentation_mask(segmentation, im.height, im.width)
+    except SegmentationError as exc:
+        raise c.fail("segmentation", str(exc)) from None
+    rows, cols = np.nonzero(mask)
+    if not rows.size:
+        raise c.fail("segmentation", "holds no pixel (no pixel centre inside it)")
+    x0, y0, x1, y1 = xyxy
+    # the pixels of the box under the centre rule: columns ceil(x0 - 0.5) <= u < ceil(x1 - 0.5)
+    u0, u1 = np.ceil(x0 - 0.5), np.ceil(x1 - 0.5)
+    v0, v1 = np.ceil(y0 - 0.5), np.ceil(y1 - 0.5)
+    if cols.min() < u0 or cols.max() >= max(u1, u0 + 1) or rows.min() < v0 or rows.max() >= max(v1, v0 + 1):
+        raise c.fail(
+            "segmentation",
+            f"its pixels span columns {cols.min()}..{cols.max()}, rows {rows.min()}..{rows.max()}, outside "
+            f"the bbox {[x0, y0, x1 - x0, y1 - y0]}",
+        )
 
 
 # --------------------------------------------------------------------------------------------- writing
@@ -405,6 +487,8 @@ def make_benchmark(
     annotations: Iterable[Annotation],
     pairs: Iterable[Pair],
 ) -> Benchmark:
-    """Build a Benchmark from records (for generators and adapters); ``info.version`` is set to '1'."""
-    info = {**dict(info), "version": FORMAT_VERSION}
-    return Benchmark(Path(root), info, list(images), list(categories), list(annotations), list(pairs))
+    """Build a Benchmark from records (for generators and adapters); ``info.version`` is set to the
+    lowest version that holds them (:func:`required_version`)."""
+    annotations = list(annotations)
+    info = {**dict(info), "version": required_version(info, annotations)}
+    return Benchmark(Path(root), info, list(images), list(categories), annotations, list(pairs))

@@ -10,7 +10,12 @@ import numpy as np
 from lcdicd_zoo.data.format_v1 import Benchmark, write_image
 
 # RGB colours per change kind; chosen to stay distinct on sky, foliage and snow.
-CHANGE_COLOURS = {"appeared": (255, 40, 40), "disappeared": (40, 160, 255), "replaced": (255, 210, 0)}
+CHANGE_COLOURS = {
+    "appeared": (255, 40, 40),
+    "disappeared": (40, 160, 255),
+    "replaced": (255, 210, 0),
+    "changed": (230, 60, 230),
+}
 _FONT = cv2.FONT_HERSHEY_SIMPLEX
 
 

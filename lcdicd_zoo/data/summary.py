@@ -8,7 +8,7 @@ import numpy as np
 import torch
 
 from lcdicd_zoo.data.boxes import box_mask
-from lcdicd_zoo.data.format_v1 import CHANGE_KINDS, ROLES, Benchmark
+from lcdicd_zoo.data.format_v1 import CHANGE_KINDS, CHANGE_KINDS_1_0, ROLES, Benchmark
 from lcdicd_zoo.tables import Table
 
 BOX_QUANTILES = (0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0)
@@ -60,12 +60,15 @@ def pairings_table(bench: Benchmark) -> Table:
 
 
 def objects_table(bench: Benchmark) -> Table:
+    """Annotations per category and change kind (the three paper kinds always, ``changed`` when used)."""
     counts = Counter((a.category_id, a.change) for a in bench.annotations)
-    t = Table("Changed objects per category and change kind", ["category", *CHANGE_KINDS, "total"])
+    used = {a.change for a in bench.annotations}
+    kinds = [k for k in CHANGE_KINDS if k in CHANGE_KINDS_1_0 or k in used]
+    t = Table("Changed objects per category and change kind", ["category", *kinds, "total"])
     for c in bench.categories:
-        row = [counts[(c.id, k)] for k in CHANGE_KINDS]
+        row = [counts[(c.id, k)] for k in kinds]
         t.rows.append([c.name, *row, sum(row)])
-    totals = [sum(counts[(c.id, k)] for c in bench.categories) for k in CHANGE_KINDS]
+    totals = [sum(counts[(c.id, k)] for c in bench.categories) for k in kinds]
     t.rows.append(["all", *totals, sum(totals)])
     return t
 
@@ -114,6 +117,21 @@ def box_size_table(bench: Benchmark) -> Table:
 
 def summarize(bench: Benchmark) -> list[Table]:
     return [images_table(bench), pairings_table(bench), objects_table(bench), box_size_table(bench)]
+
+
+def report_text(bench: Benchmark, how: str, extra: list[str] | None = None) -> str:
+    """The Markdown summary ``benchmark`` and ``convert`` print: a header, then every table."""
+    annotated = f"{len(bench.annotations)}" if bench.changes_annotated else "none (LCD-only benchmark)"
+    lines = [
+        f"# Benchmark {bench.info.get('name', bench.root.name)}",
+        "",
+        f"- folder: `{bench.root}` ({how})",
+        f"- images: {len(bench.images)}; resolution: {resolution_line(bench)}",
+        f"- queries: {len(bench.by_role('query'))}; annotated changed objects: {annotated}",
+        f"- format version: {bench.info.get('version')}",
+        *(extra or []),
+    ]
+    return "\n".join(lines) + "\n\n" + "\n\n".join(t.to_markdown() for t in summarize(bench)) + "\n"
 
 
 def resolution_line(bench: Benchmark) -> str:

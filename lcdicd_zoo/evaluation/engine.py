@@ -2,9 +2,10 @@
 
 The engine knows only the :class:`~lcdicd_zoo.detector.ChangeDetector` interface. For each method
 it prepares the detector once, asks it for every query's LoC map (and hypotheses), validates each
-answer, and feeds the protocol: top-X,Y accuracy (:mod:`.topx`), LCD metrics (:mod:`.lcd_metrics`)
-and pixel AUROC / AP (:mod:`.pixel_metrics`). LoC maps are validated here, once, at this boundary:
-the accumulators take them as they are.
+answer, and feeds the protocol: top-X,Y accuracy (:mod:`.topx`), LCD metrics (:mod:`.lcd_metrics`),
+pixel AUROC / AP (:mod:`.pixel_metrics`) and the field's metrics (:mod:`.field_metrics`). LoC maps
+are validated here, once, at this boundary: the accumulators take them as they are. On an LCD-only
+benchmark (``info.changes_annotated: false``) only LCD is scored, so only retrieving methods run.
 """
 
 from __future__ import annotations
@@ -26,10 +27,12 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Query
+from lcdicd_zoo.evaluation.field_metrics import FieldAccumulator, FieldMetrics, FieldSettings
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
 from lcdicd_zoo.evaluation.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
 from lcdicd_zoo.evaluation.locstore import LocStore
 from lcdicd_zoo.evaluation.pixel_metrics import PixelHistogram, PixelMetrics
+from lcdicd_zoo.evaluation.regions import query_truth, uses_segmentation
 from lcdicd_zoo.evaluation.sampling import CandidateSampler
 from lcdicd_zoo.evaluation.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
 
@@ -52,6 +55,7 @@ class EvalSettings:
     pixel_metrics: bool = True
     loc_memory_mb: float = 1024.0
     seed: int = 0
+    field_metrics: FieldSettings = field(default_factory=FieldSettings)
 
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
@@ -63,12 +67,13 @@ class EvalSettings:
 @dataclass
 class MethodResult:
     name: str
-    topx: TopXResult
+    topx: TopXResult | None  # None on an LCD-only benchmark
     lcd: LCDResult | None
     pixels: PixelMetrics | None
     timings: dict[str, float]
     locs: LocStore
     hypotheses: dict[int, list[int]] = field(default_factory=dict)
+    field_metrics: FieldMetrics | None = None
 
 
 def select_queries(bench: Benchmark, max_queries: int | None, seed: int) -> list[int]:
@@ -114,6 +119,12 @@ def evaluate_method(
     progress: bool = True,
     spill_dir: Path | None = None,
 ) -> MethodResult:
+    annotated = bench.changes_annotated
+    if not annotated and not (detector.retrieves and settings.setting == "simultaneous"):
+        raise ProtocolInputError(
+            f"method {name!r}: {bench.root} is an LCD-only benchmark (no change annotations), so only LCD "
+            "is scored: run retrieving methods (e.g. methods=[lcdicd]) with eval.setting=simultaneous"
+        )
     t0 = time.perf_counter()
     detector.prepare(bench, context)
     prepare_s = time.perf_counter() - t0
@@ -141,8 +152,8 @@ def evaluate_method(
             loc = as_loc_map(qid, pred.loc.detach().cpu(), (rec.height, rec.width))
         except ProtocolInputError as exc:
             raise ProtocolInputError(f"method {name!r}: {exc}") from None
-        annotation_ids = [a.id for a in bench.annotations_of(qid)]
-        acc.add(qid, loc, boxes[qid], annotation_ids=annotation_ids)
+        if annotated:
+            acc.add(qid, loc, boxes[qid], annotation_ids=[a.id for a in bench.annotations_of(qid)])
         locs.put(qid, loc)
         protocol_s += time.perf_counter() - t
         if detector.retrieves:
@@ -151,16 +162,26 @@ def evaluate_method(
             stages[stage] += seconds
 
     t = time.perf_counter()
-    topx = acc.result()
+    topx = acc.result() if annotated else None
     lcd = None
     if detector.retrieves and settings.setting == "simultaneous":
         lcd = lcd_metrics(hypotheses, {q: bench.reference_of(q) for q in queries}, ks=settings.recall_at)
-    pixels = None
-    if settings.pixel_metrics:
-        hist = PixelHistogram(locs.lo, locs.hi)
+    pixels = field_metrics = None
+    use_field = settings.field_metrics.enabled
+    if annotated and (settings.pixel_metrics or use_field):
+        hist = PixelHistogram(locs.lo, locs.hi) if settings.pixel_metrics else None
+        regions = uses_segmentation(bench, queries)
+        fields = None
+        if use_field:
+            fields = FieldAccumulator(settings.field_metrics, locs.lo, locs.hi, regions=regions)
         for qid, loc in locs.items():  # float32 copies of the maps validated above
-            hist.add(qid, loc, boxes[qid])
-        pixels = hist.result()
+            truth = query_truth(bench, qid)
+            if hist is not None:
+                hist.add(qid, loc, boxes[qid], mask=truth.union)
+            if fields is not None:
+                fields.add(loc, truth)
+        pixels = hist.result() if hist is not None else None
+        field_metrics = fields.result() if fields is not None else None
     protocol_s += time.perf_counter() - t
 
     n = len(queries)
@@ -179,4 +200,4 @@ def evaluate_method(
         timings["predict_ms_per_query"],
         protocol_s,
     )
-    return MethodResult(name, topx, lcd, pixels, timings, locs, hypotheses)
+    return MethodResult(name, topx, lcd, pixels, timings, locs, hypotheses, field_metrics)

@@ -133,7 +133,9 @@ def write_figures(
     bench: Benchmark, results: Sequence[MethodResult], queries: Sequence[int], n_overlays: int, out_dir: Path
 ) -> list[Path]:
     """Every figure of a run under ``out_dir`` (plots first, then ``n_overlays`` overlays); their paths."""
-    figures = [plot_accuracy(results, out_dir / "figures" / "accuracy_vs_x.png")]
+    figures = []
+    if results[0].topx is not None:  # not on an LCD-only benchmark
+        figures.append(plot_accuracy(results, out_dir / "figures" / "accuracy_vs_x.png"))
     lcd_fig = plot_lcd_recall(results, out_dir / "figures" / "lcd_recall.png")
     if lcd_fig:
         figures.append(lcd_fig)

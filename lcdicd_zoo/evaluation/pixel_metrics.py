@@ -1,7 +1,8 @@
 """Pixel AUROC and AP of LoC maps against box masks (beyond the paper), in bounded memory.
 
 - Labels: a pixel is positive iff it belongs to any annotated box of its query (pixel membership
-  as in :mod:`.boxes`); all other pixels of the evaluated queries are negative.
+  as in :mod:`.boxes`), or, in the engine, to the region of any annotation (its segmentation where
+  it has one, :mod:`.regions`); all other pixels of the evaluated queries are negative.
 - Normalisation (label-free): scores are binned into ``num_bins`` equal-width bins over
   [lo, hi] = the global min and max LoC of all evaluated maps, found in a first pass that reads no
   labels (or given by the caller). AUROC and AP depend only on the order of scores, so the LoC
@@ -101,10 +102,12 @@ class PixelHistogram:
         [lo, hi] go to the first / last bin."""
         return self._scaled(loc).to(torch.int32)
 
-    def add(self, query_id: int, loc: Tensor, boxes: Tensor) -> None:
-        """Add one query's LoC map, validated by the caller (the engine), with its boxes."""
+    def add(self, query_id: int, loc: Tensor, boxes: Tensor, mask: Tensor | None = None) -> None:
+        """Add one query's LoC map, validated by the caller (the engine), with its boxes; ``mask``
+        (H, W) bool replaces the boxes' pixels as the positives (the regions of :mod:`.regions`)."""
         height, width = loc.shape
-        mask = box_mask(as_boxes(query_id, boxes, height, width), height, width)
+        if mask is None:
+            mask = box_mask(as_boxes(query_id, boxes, height, width), height, width)
         # 2 * bin + label, still in floating point: exact since 2 * num_bins < 2^24.
         idx = self._scaled(loc).mul_(2).add_(mask).to(torch.int32).flatten()
         self.counts += torch.bincount(idx, minlength=2 * self.num_bins)

@@ -1,6 +1,8 @@
-"""Result tables of an eval run (the paper's Table B layout, LCD, pixel metrics, time) and per-object rows.
+"""Result tables of an eval run (the paper's Table B layout, LCD, pixel metrics, the field's metrics,
+time) and per-object rows.
 
-Writes ``table_b.md`` / ``table_b.csv``, ``report.md`` (every table) and ``per_object.csv``.
+Writes ``table_b.md`` / ``table_b.csv`` (not on an LCD-only benchmark), ``report.md`` (every table)
+and ``per_object.csv``.
 """
 
 from __future__ import annotations
@@ -65,18 +67,89 @@ def lcd_table(results: Sequence[MethodResult]) -> Table | None:
     return table
 
 
-def pixel_table(results: Sequence[MethodResult]) -> Table | None:
+def pixel_table(results: Sequence[MethodResult], masks: bool = False) -> Table | None:
     rows = [r for r in results if r.pixels is not None]
     if not rows:
         return None
+    against = "GT regions (segmentation where given, else box)" if masks else "box masks"
     table = Table(
-        "Pixel AUROC / AP of the LoC against box masks",
+        f"Pixel AUROC / AP of the LoC against {against}",
         ["method", "AUROC", "AP", "positive px", "negative px"],
         digits=3,
     )
     for r in rows:
         p = r.pixels
         table.rows.append([r.name, float(p.auroc), float(p.ap), p.n_pos, p.n_neg])
+    return table
+
+
+def _pct(v: float) -> float:
+    return 100.0 * v
+
+
+def field_pixel_tables(results: Sequence[MethodResult]) -> list[Table]:
+    """Pixel P / R / F1 / IoU [%] at the fixed threshold and F1max, one table per convention."""
+    rows = [r for r in results if r.field_metrics is not None]
+    if not rows:
+        return []
+    px = rows[0].field_metrics.pixels
+    at = f"at LoC >= lo + {px.tau:g} (hi - lo); F1max over {px.num_bins} thresholds"
+    columns = ["method", "P", "R", "F1", "IoU", "F1max", "tau at F1max"]
+    glob = Table(
+        f"Pixel metrics [%], dataset-global confusion matrix (as open-cd / torchange): {at}",
+        columns,
+        digits=1,
+    )
+    per = Table(f"Pixel metrics [%], per-image mean, 0/0 = 0 (as C-3PO): {at}", list(columns), digits=1)
+    for r in rows:
+        p = r.field_metrics.pixels
+        g, i = p.global_, p.per_image
+        glob.rows.append(
+            [
+                r.name,
+                *(_pct(g[k]) for k in ("precision", "recall", "f1", "iou")),
+                _pct(p.f1max_global["f1"]),
+                f"{p.f1max_global['tau']:.3f}",
+            ]
+        )
+        per.rows.append(
+            [
+                r.name,
+                *(_pct(i[k]) for k in ("precision", "recall", "f1", "iou")),
+                _pct(p.f1max_per_image["f1"]),
+                f"{p.f1max_per_image['tau']:.3f}",
+            ]
+        )
+    return [glob, per]
+
+
+def field_region_table(results: Sequence[MethodResult]) -> Table | None:
+    """AUPRO and box (and mask) AP per method."""
+    rows = [r for r in results if r.field_metrics is not None]
+    if not rows:
+        return None
+    f = rows[0].field_metrics
+    masks = f.ap.region_ap is not None
+    iou = f"{f.ap.iou_threshold:g}"
+    aps = f"box AP@{iou}" + (f" and mask AP@{iou}" if masks else "")
+    table = Table(
+        f"AUPRO (FPR <= {f.aupro.fpr_limit:g}) and {aps} (VOC all-points, class-agnostic; detections: "
+        f"components of LoC >= lo + {f.ap.tau:g} (hi - lo), score = max LoC)",
+        ["method", "AUPRO", "box AP", *(["mask AP"] if masks else []), "detections", "objects"],
+        digits=3,
+    )
+    for r in rows:
+        m = r.field_metrics
+        table.rows.append(
+            [
+                r.name,
+                m.aupro.aupro,
+                m.ap.box_ap,
+                *([m.ap.region_ap] if masks else []),
+                m.ap.n_detections,
+                m.ap.n_objects,
+            ]
+        )
     return table
 
 
@@ -102,6 +175,8 @@ def per_object_rows(bench: Benchmark, results: Sequence[MethodResult]) -> list[d
     rows = []
     for r in results:
         res = r.topx
+        if res is None:  # an LCD-only benchmark has no objects
+            continue
         anns = {a.id: a for a in bench.annotations}
         for j in range(res.n_objects):
             ann = anns[res.annotation_id[j]]
@@ -129,9 +204,17 @@ def per_object_rows(bench: Benchmark, results: Sequence[MethodResult]) -> list[d
     return rows
 
 
-def result_tables(results: Sequence[MethodResult]) -> list[Table]:
-    """Table B, then the LCD, pixel and time tables (those that apply), in report order."""
-    tables = [table_b(results), lcd_table(results), pixel_table(results), timing_table(results)]
+def result_tables(results: Sequence[MethodResult], masks: bool = False) -> list[Table]:
+    """Table B (when objects are annotated), then the LCD, pixel, field and time tables (those that
+    apply), in report order; ``masks``: the pixel labels come from segmentation masks."""
+    tables = [
+        table_b(results) if results[0].topx is not None else None,
+        lcd_table(results),
+        pixel_table(results, masks),
+        *field_pixel_tables(results),
+        field_region_table(results),
+        timing_table(results),
+    ]
     return [t for t in tables if t is not None]
 
 
@@ -140,10 +223,12 @@ def report_text(tables: Sequence[Table]) -> str:
     return "\n\n".join(t.to_markdown() for t in tables) + "\n"
 
 
-def write_tables(tables: Sequence[Table], out_dir: Path) -> None:
-    """Table B (the first table) as ``table_b.md`` and ``table_b.csv``; all of them as ``report.md``."""
-    (out_dir / "table_b.md").write_text(tables[0].to_markdown() + "\n", encoding="utf-8")
-    (out_dir / "table_b.csv").write_text(tables[0].to_csv(), encoding="utf-8")
+def write_tables(tables: Sequence[Table], out_dir: Path, *, table_b_first: bool = True) -> None:
+    """Table B (the first table, when there is one) as ``table_b.md`` and ``table_b.csv``; all of
+    them as ``report.md``."""
+    if table_b_first:
+        (out_dir / "table_b.md").write_text(tables[0].to_markdown() + "\n", encoding="utf-8")
+        (out_dir / "table_b.csv").write_text(tables[0].to_csv(), encoding="utf-8")
     (out_dir / "report.md").write_text(report_text(tables), encoding="utf-8")
 
 

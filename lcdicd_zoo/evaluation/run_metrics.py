@@ -8,6 +8,7 @@ import platform
 import sys
 import time
 from collections.abc import Mapping, Sequence
+from dataclasses import asdict
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -85,12 +86,14 @@ def build_metrics(
             "name": bench.info.get("name"),
             "root": str(bench.root),
             "n_queries": len(queries),
-            "n_objects": results[0].topx.n_objects,
+            "n_objects": results[0].topx.n_objects if results[0].topx else 0,
+            "changes_annotated": bench.changes_annotated,
             "generated": load_report.generated,
             "load_s": load_report.seconds,
         },
         "protocol": {
-            **{k: v for k, v in settings.__dict__.items() if k != "seed"},
+            **{k: v for k, v in settings.__dict__.items() if k not in ("seed", "field_metrics")},
+            "field": asdict(settings.field_metrics),
             "fractions": list(settings.fractions),
             "thresholds": list(settings.thresholds),
             "recall_at": list(settings.recall_at),
@@ -98,10 +101,11 @@ def build_metrics(
         "seed": settings.seed,
         "methods": {
             r.name: {
-                "topx": r.topx.summary(),
+                "topx": r.topx.summary() if r.topx else None,
                 "lcd": r.lcd.summary() if r.lcd else None,
                 "pixels": r.pixels.summary() if r.pixels else None,
                 "timings": r.timings,
+                "field": r.field_metrics.summary() if r.field_metrics else None,
             }
             for r in results
         },

@@ -9,6 +9,7 @@ import torch
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.boxes import box_mask
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.masks import segmentation_mask
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 
 
@@ -25,15 +26,22 @@ class RandomDetector(ChangeDetector):
 
 
 class OracleDetector(ChangeDetector):
-    """LoC = 1 inside the query's annotated changed boxes, 0 elsewhere (reads the ground truth).
+    """LoC = 1 inside the query's annotated changes, 0 elsewhere (reads the ground truth): each
+    annotation's segmentation mask where it has one, else its box.
 
     Pixels inside a box follow the protocol's rule (:mod:`lcdicd_zoo.data.boxes`).
     """
+
+    reads_ground_truth = True
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
         self.bench = bench
 
     def predict(self, query: Query) -> Prediction:
         h, w = query.image.shape[-2:]
-        boxes = torch.tensor([a.bbox for a in self.bench.annotations_of(query.record.id)]).reshape(-1, 4)
-        return Prediction(loc=box_mask(boxes, h, w).float())
+        anns = self.bench.annotations_of(query.record.id)
+        loc = box_mask(torch.tensor([a.bbox for a in anns if a.segmentation is None]).reshape(-1, 4), h, w)
+        for a in anns:  # masks replace their boxes (format 1.1); none in the synthetic benchmarks
+            if a.segmentation is not None:
+                loc |= torch.from_numpy(segmentation_mask(a.segmentation, h, w))
+        return Prediction(loc=loc.float())

@@ -1,0 +1,32 @@
+# Run one change detector on your own images: a LoC heat-map overlay, the float map and changes.json per query.
+#   python -m lcdicd_zoo predict query=/photos/today.jpg map=/photos/last_year/
+#   python -m lcdicd_zoo predict method=ae_baseline query=/photos/today/ map=/data/my_bench
+#   python -m lcdicd_zoo predict query=q.png map=/data/my_bench generic_ae.checkpoint=/models/generic_ae
+defaults:
+  - common                   # seed, cache_dir, output_dir, hydra run / sweep folders
+  - trainer: default         # Lightning Trainer for models that must be trained first
+  - model@generic_ae: generic_ae     # generic_ae.*, as in eval and train (same cache entries)
+  - model@ae_baseline: ae_baseline   # ae_baseline.*
+  - proposal: grid5          # LCD-ICD's components, as in eval
+  - feature: generic_ae
+  - fusion: harmonic
+  - pooling: min
+  - method: lcdicd           # the detector: method=lcdicd | ae_baseline | random (conf/method/; not oracle: it needs annotations)
+  - _self_
+
+query: ???                   # an image file or a folder of images (png, jpg, bmp, tif, webp; grey, RGBA, 16-bit, EXIF-rotated are read)
+map: ???                     # a folder of images (the map; also what a missing model trains on) or a format-v1 benchmark folder
+
+predict:
+  tau: 0.5                   # change boxes: connected components of LoC >= lo + tau (hi - lo), [lo, hi] the LoC range over this run's queries
+  threshold: null            # an absolute LoC threshold instead of tau (the method's own scale)
+
+eval:                        # the eval.* keys the method configs read
+  n_hypotheses: 10           # Y: viewpoint hypotheses of a retrieving method
+  progress: true             # progress bars while encoding the map
+  device: cpu                # cpu | cuda
+  train_missing: true        # train a model missing from the cache (false: fail and name the train command)
+
+hydra:
+  job:
+    name: predict

@@ -1,0 +1,91 @@
+"""``python -m lcdicd_zoo convert <format> SRC DST``: a dataset in its native layout -> a format-v1 folder.
+
+The converter is ``conf/converter/<format>.yaml`` (the first argument picks it); ``convert.*`` holds
+what every converter shares. The folder is written next to DST under a temporary name and renamed
+when it is complete and validated, so a refused layout leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+from lcdicd_zoo.data.convert import BenchmarkBuilder, Converter, ConvertError
+from lcdicd_zoo.data.format_v1 import load_benchmark
+from lcdicd_zoo.data.summary import report_text
+from lcdicd_zoo.tables import Table
+
+
+def notes_table(notes: dict[str, int]) -> Table:
+    table = Table("Conversion", ["what", "count"])
+    table.rows.extend([k, v] for k, v in sorted(notes.items()))
+    return table
+
+
+def converter_name(cfg: DictConfig) -> str:
+    """The ``converter`` option of this run (its conf/converter/ file name), else the class name."""
+    from hydra.core.hydra_config import HydraConfig
+
+    if HydraConfig.initialized():
+        choice = HydraConfig.get().runtime.choices.get("converter")
+        if choice:
+            return str(choice)
+    return str(cfg.converter._target_).rsplit(".", 1)[-1]
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    c = cfg.convert
+    src, dst = Path(str(c.src)).expanduser(), Path(str(c.dst)).expanduser()
+    if not src.is_dir():
+        raise ConvertError(f"{src}: source folder missing")
+    if dst.exists() and (not dst.is_dir() or any(dst.iterdir())):
+        if not c.overwrite:
+            raise ConvertError(f"{dst}: output exists and is not empty (convert.overwrite=true replaces it)")
+    if dst.resolve() == src.resolve() or src.resolve() in dst.resolve().parents:
+        raise ConvertError(f"{dst}: the output must lie outside the source folder {src}")
+    converter = instantiate(cfg.converter)
+    if not isinstance(converter, Converter):
+        raise ConvertError(f"converter._target_ built a {type(converter).__name__}, not a Converter")
+    fmt = converter_name(cfg)
+    tmp = dst.with_name(f"{dst.name}.tmp-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    builder = BenchmarkBuilder(
+        tmp,
+        images=str(c.images),
+        min_area_px=int(c.min_area_px),
+        connectivity=int(c.connectivity),
+        segmentation=str(c.segmentation),
+    )
+    info = {
+        "name": str(c.name or f"{fmt}-{src.name}"),
+        "source": {"format": fmt, "folder": str(src.resolve())},
+        "converter": OmegaConf.to_container(cfg.converter, resolve=True),
+    }
+    try:
+        converter.convert(src, builder)
+        builder.finish(info)
+        if dst.exists():
+            shutil.rmtree(dst)
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        tmp.rename(dst)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    bench = load_benchmark(dst, check_images=False)  # validated, images decoded, before the rename
+    notes = dict(builder.notes)
+    text = report_text(bench, f"converted from {fmt} `{src}`")
+    text += "\n" + notes_table(notes).to_markdown() + "\n"
+    print(text)
+    out_dir = Path(cfg.output_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "summary.md").write_text(text, encoding="utf-8")
+    summary = {"benchmark": str(dst), "format": fmt, "notes": notes, "info": bench.info}
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
+    print(f"benchmark: {dst}\nnext: python -m lcdicd_zoo eval data=folder data.root={dst}")
+    return summary

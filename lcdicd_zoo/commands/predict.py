@@ -1,0 +1,204 @@
+"""``python -m lcdicd_zoo predict method=<m> query=<image or folder> map=<folder or benchmark>``.
+
+Runs one detector on a user's images, no annotations needed. The map is a folder of images (turned
+into a format-v1 folder under the run's output, :mod:`lcdicd_zoo.data.image_folder`) or a format-v1
+benchmark (its map images are the database, its train images train the generic AE). Models come from
+the cache as in ``eval`` (or are trained now, on the benchmark's train images or, for a plain folder,
+on the map's images; logged). Per query, under ``<output>/<query stem>/``: ``overlay.png`` (query |
+LoC heat map over it with the change boxes | best hypothesis), ``loc.npy`` (float32 (H, W) LoC at the
+query's size) and ``changes.json`` (change boxes with scores, hypotheses with scores, timings).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import torch
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord, read_rgb, write_image
+from lcdicd_zoo.data.image_folder import folder_map, image_files
+from lcdicd_zoo.data.tensors import to_tensor
+from lcdicd_zoo.detector import ChangeDetector, Query
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.evaluation.box_ap import detect_changes
+from lcdicd_zoo.evaluation.inputs import as_loc_map
+from lcdicd_zoo.evaluation.thresholds import ScoreRange
+from lcdicd_zoo.training.trainer import trainer_kwargs
+
+log = logging.getLogger(__name__)
+
+
+def method_name(cfg: DictConfig) -> str:
+    from hydra.core.hydra_config import HydraConfig
+
+    if HydraConfig.initialized():
+        return str(HydraConfig.get().runtime.choices.get("method") or "method")
+    return str(cfg.method._target_).rsplit(".", 1)[-1]
+
+
+def output_names(paths: list[Path]) -> list[str]:
+    """One folder name per query: its stem, or stem_ext where two queries share a stem."""
+    stems = [p.stem for p in paths]
+    return [f"{p.stem}_{p.suffix.lstrip('.')}" if stems.count(p.stem) > 1 else p.stem for p in paths]
+
+
+def heat_rgb(loc: np.ndarray, rng: ScoreRange) -> np.ndarray:
+    """LoC -> RGB heat map (inferno) scaled to the run's range [lo, hi], so queries compare."""
+    scaled = np.clip((loc - rng.lo) / (rng.hi - rng.lo), 0, 1) if rng.hi > rng.lo else np.zeros_like(loc)
+    bgr = cv2.applyColorMap((scaled * 255).astype(np.uint8), cv2.COLORMAP_INFERNO)
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def overlay(
+    rgb: np.ndarray, loc: np.ndarray, rng: ScoreRange, boxes: np.ndarray, ref: np.ndarray | None
+) -> np.ndarray:
+    """query | heat map blended over it, with the change boxes (cyan) | best hypothesis (if any)."""
+    h = loc.shape[0]
+    blend = (0.4 * rgb + 0.6 * heat_rgb(loc, rng)).astype(np.uint8)
+    for x, y, bw, bh in boxes.astype(int).tolist():
+        cv2.rectangle(blend, (x, y), (x + bw - 1, y + bh - 1), (0, 255, 255), max(1, round(h / 240)))
+    panels = [rgb, blend]
+    if ref is not None:
+        width = round(ref.shape[1] * h / ref.shape[0])
+        panels.append(cv2.resize(ref, (width, h), interpolation=cv2.INTER_AREA))
+    out = [panels[0]]
+    for p in panels[1:]:
+        out += [np.full((h, 4, 3), 255, np.uint8), p]
+    return np.concatenate(out, axis=1)
+
+
+def build_detector(cfg: DictConfig) -> ChangeDetector:
+    detector = instantiate(cfg.method)
+    if not isinstance(detector, ChangeDetector):
+        raise ConfigError(f"method._target_ built a {type(detector).__name__}, not a ChangeDetector")
+    if detector.reads_ground_truth:
+        raise ConfigError(
+            f"method={method_name(cfg)} reads the ground truth (a sanity ceiling); predict has none: "
+            "use method=lcdicd, ae_baseline or random"
+        )
+    return detector
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    out_dir = Path(cfg.output_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    name = method_name(cfg)
+    detector = build_detector(cfg)
+    queries = image_files(Path(str(cfg.query)).expanduser(), "query")
+    images = [read_rgb(p, context="query image") for p in queries]  # every query decodes before any work
+    bench: Benchmark = folder_map(Path(str(cfg.map)).expanduser(), out_dir / "map_benchmark")
+    map_ids = torch.tensor(sorted(im.id for im in bench.by_role("map")), dtype=torch.long)
+    if not map_ids.numel():
+        raise ConfigError(f"{bench.root}: the map has no map images")
+    if not bench.by_role("train"):
+        log.info("predict: %s has no train images; models that need them cannot be trained", bench.root)
+    elif bench.root.parent == out_dir:
+        log.info("predict: models missing from the cache are trained on the map's %d images", len(map_ids))
+    trainer = to_plain(cfg.trainer)
+    trainer_kwargs(trainer, 1)
+    context = RunContext(
+        seed=int(cfg.seed),
+        device=str(cfg.eval.device),
+        work_dir=out_dir / "artefacts" / name,
+        train_missing=bool(cfg.eval.train_missing),
+        trainer=trainer,
+        cache_dir=cfg.cache_dir,
+    )
+    t0 = time.perf_counter()
+    detector.prepare(bench, context)
+    prepare_s = time.perf_counter() - t0
+
+    first_id = max(im.id for im in bench.images) + 1
+    preds = []
+    for i, (path, rgb) in enumerate(zip(queries, images, strict=True)):
+        h, w = rgb.shape[:2]
+        rec = ImageRecord(first_id + i, str(path), w, h, "query", None, "query")
+        t = time.perf_counter()
+        pred = detector.predict(Query(rec, to_tensor(rgb), map_ids, None))
+        total = time.perf_counter() - t
+        loc = as_loc_map(rec.id, pred.loc.detach().cpu(), (h, w)).to(torch.float32)
+        preds.append((pred, loc, total))
+    lo = min(float(loc.min()) for _, loc, _ in preds)
+    hi = max(float(loc.max()) for _, loc, _ in preds)
+    rng = ScoreRange(lo, hi)
+    p = cfg.predict
+    threshold = float(p.threshold) if p.threshold is not None else rng.absolute(float(p.tau))
+    rule = "given" if p.threshold is not None else f"lo + {float(p.tau):g} (hi - lo) of this run's LoC range"
+
+    summary = []
+    for path, rgb, folder, (pred, loc, total) in zip(
+        queries, images, output_names(queries), preds, strict=True
+    ):
+        qdir = out_dir / folder
+        qdir.mkdir(parents=True, exist_ok=True)
+        np.save(qdir / "loc.npy", loc.numpy())
+        det = detect_changes(loc, threshold)
+        order = torch.sort(det.scores, descending=True, stable=True).indices
+        areas = torch.bincount(det.labels.flatten(), minlength=det.scores.numel() + 1)[1:]
+        changes = [
+            {"bbox": det.boxes[k].tolist(), "score": float(det.scores[k]), "area_px": int(areas[k])}
+            for k in order.tolist()
+        ]
+        hyps = None
+        ref_rgb = None
+        if pred.hypothesis_ids is not None:
+            ids = pred.hypothesis_ids.reshape(-1).tolist()
+            scores = (
+                pred.hypothesis_scores.reshape(-1).tolist() if pred.hypothesis_scores is not None else None
+            )
+            hyps = [
+                {
+                    "rank": r + 1,
+                    "map_id": int(mid),
+                    "map_image": str(bench.path_of(int(mid))),
+                    "score": None if scores is None else float(scores[r]),
+                }
+                for r, mid in enumerate(ids)
+            ]
+            ref_rgb = bench.load_image(int(ids[0])) if ids else None
+        write_image(qdir / "overlay.png", overlay(rgb, loc.numpy(), rng, det.boxes.numpy(), ref_rgb))
+        record = {
+            "query": str(path),
+            "size": {"width": rgb.shape[1], "height": rgb.shape[0]},
+            "method": name,
+            "loc": {
+                "file": "loc.npy",
+                "min": float(loc.min()),
+                "max": float(loc.max()),
+                "run_range": [lo, hi],
+                "higher": "more likely changed",
+            },
+            "threshold": {"value": threshold, "rule": rule},
+            "changes": changes,
+            "hypotheses": hyps,
+            "timings_ms": {
+                "predict": 1000 * total,
+                **{k: 1000 * v for k, v in sorted(pred.timings.items())},
+                "prepare_once": 1000 * prepare_s,
+            },
+        }
+        (qdir / "changes.json").write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+        summary.append({"query": str(path), "folder": str(qdir), "changes": len(changes)})
+        best = f"; best hypothesis {hyps[0]['map_image']}" if hyps else ""
+        print(f"{path}: {len(changes)} change boxes, {1000 * total:.1f} ms{best} -> {qdir}")
+    result = {
+        "method": name,
+        "map": str(bench.root),
+        "threshold": threshold,
+        "threshold_rule": rule,
+        "prepare_s": prepare_s,
+        "queries": summary,
+    }
+    (out_dir / "predictions.json").write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+    print(f"outputs: {out_dir}")
+    return result
