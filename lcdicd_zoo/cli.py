@@ -136,21 +136,30 @@ def quote(value: str) -> str:
     return f"'{body}'"
 
 
+_OVERRIDE = re.compile(r"^[+~]{0,2}(convert|converter|hydra|seed|cache_dir|output_dir)([.@/][\w.@/]*)?=")
+
+
+def _looks_like_override(arg: str) -> bool:
+    """``convert.min_area_px=2`` where SRC or DST should be: a forgotten positional argument."""
+    return bool(_OVERRIDE.match(arg))
+
+
 def convert_overrides(rest: Sequence[str]) -> list[str]:
     """``convert <format> SRC DST [overrides]`` -> Hydra overrides (``converter=<format>``, ``convert.src``,
     ``convert.dst``); refused when the three positional arguments are not there."""
-    positional = [a for a in rest[:3] if "=" not in a and not a.startswith("-")]
-    if len(positional) < 3 and not any(a.startswith("-") for a in rest):
+    args = list(rest)
+    if any(a.startswith("-") for a in args[:3]):
+        return args  # --help, --cfg job, ...: Hydra answers them
+    if len(args) < 3 or "=" in args[0] or any(_looks_like_override(a) for a in args[1:3]):
         print(
             "error: usage: python -m lcdicd_zoo convert <format> SRC DST [overrides]\n"
             "formats: pairs, vl_cmu_cd, pcd, changesim, nclt (python -m lcdicd_zoo list converter)",
             file=sys.stderr,
         )
         sys.exit(2)
-    if len(positional) < 3:
-        return list(rest)  # --help, --cfg job, ... with the arguments given as overrides
+    positional = args[:3]  # SRC and DST are paths: they may hold any character, "=" included
     fmt, src, dst = positional
-    return [f"converter={fmt}", f"convert.src={quote(src)}", f"convert.dst={quote(dst)}", *rest[3:]]
+    return [f"converter={fmt}", f"convert.src={quote(src)}", f"convert.dst={quote(dst)}", *args[3:]]
 
 
 def run_command(name: str, overrides: Sequence[str]) -> None:

@@ -29,14 +29,14 @@ def notes_table(notes: dict[str, int]) -> Table:
 
 
 def converter_name(cfg: DictConfig) -> str:
-    """The ``converter`` option of this run (its conf/converter/ file name), else the class name."""
+    """The ``converter`` option of this run (its conf/converter/ file name), else its module's name."""
     from hydra.core.hydra_config import HydraConfig
 
     if HydraConfig.initialized():
         choice = HydraConfig.get().runtime.choices.get("converter")
         if choice:
             return str(choice)
-    return str(cfg.converter._target_).rsplit(".", 1)[-1]
+    return str(cfg.converter._target_).rsplit(".", 2)[-2]
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:

@@ -6,11 +6,12 @@ and belongs to a region when its centre (u + 0.5, v + 0.5) does.
 - **RLE** (COCO): ``{"size": [h, w], "counts": ...}``; the mask is read in column-major order (down
   the first column, then the next) as alternating runs of 0 and 1, starting with a run of 0 (which may
   be empty). ``counts`` is a list of run lengths (COCO's "uncompressed" RLE) or COCO's compressed
-  string (each count minus the count two before it, for counts after the second, written as 5-bit
-  groups, least significant first, offset by 48, bit 0x20 = "more follows", bit 0x10 of the last
-  group = the sign). Both read; :func:`rle_encode` writes the string.
+  string (from the fourth count on, each count minus the count two before it; every value written
+  as 5-bit groups, least significant first, offset by 48, bit 0x20 = "more follows", bit 0x10 of the
+  last group = the sign). Both read; :func:`rle_encode` writes the string.
 - **Polygons** (COCO): a list of ``[x0, y0, x1, y1, ...]`` outlines in pixel-edge coordinates; a pixel
-  is inside when its centre is inside an outline by the even-odd rule (union over the outlines).
+  is inside when its centre is inside an outline by the even-odd rule (union over the outlines); a
+  centre on a left or top edge is inside, on a right or bottom edge outside, as for boxes.
 - **Components**: 8-connected (a pixel touches its 8 neighbours) by default, as in the converters.
 """
 
@@ -148,8 +149,8 @@ def polygons_to_mask(polygons: Sequence[Sequence[float]], height: int, width: in
 
     Scanline, vectorised over rows and edges: on the line through the row's pixel centres
     (y = v + 0.5) each edge with ``min(y0, y1) <= y < max(y0, y1)`` crosses at ``x``; the parity of
-    the crossings left of a centre flips at column ``floor(x + 0.5)``, the first pixel whose centre
-    lies right of ``x``. The flips go into a difference array; parity = cumulative sum mod 2.
+    the crossings at or left of a centre flips at column ``ceil(x - 0.5)``, the first pixel whose
+    centre is at or right of ``x``. The flips go into a difference array; parity = cumsum mod 2.
     """
     out = np.zeros((height, width), dtype=bool)
     yc = np.arange(height, dtype=np.float64)[:, None] + 0.5
@@ -161,7 +162,7 @@ def polygons_to_mask(polygons: Sequence[Sequence[float]], height: int, width: in
         with np.errstate(divide="ignore", invalid="ignore"):
             xs = x0 + (yc - y0) * (x1 - x0) / (y1 - y0)
         rows, edges = np.nonzero(cross)
-        cols = np.clip(np.floor(xs[rows, edges] + 0.5), 0, width).astype(np.int64)
+        cols = np.clip(np.ceil(xs[rows, edges] - 0.5), 0, width).astype(np.int64)
         flips = np.zeros((height, width + 1), dtype=np.int64)
         np.add.at(flips, (rows, cols), 1)
         out |= (np.cumsum(flips, axis=1)[:, :width] % 2).astype(bool)

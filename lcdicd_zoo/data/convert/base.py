@@ -1,18 +1,13 @@
-"""What every converter shares: its interface, its error, and strict listing of a dataset's folders."""
+"""What every converter shares: its error, and strict reading of a dataset's folders and masks."""
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from lcdicd_zoo.errors import UserError
-
-if TYPE_CHECKING:
-    from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
 
 #: file name endings read as images (lower case)
 IMAGE_EXTS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
@@ -20,18 +15,6 @@ IMAGE_EXTS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
 
 class ConvertError(UserError, ValueError):
     """A dataset folder that does not have the layout its converter reads; the message names the path."""
-
-
-class Converter(ABC):
-    """Reads one dataset's native layout and adds its images, pairs and changes to a builder.
-
-    A converter's name is its ``conf/converter/`` file's name; its constructor arguments are that
-    file's keys (``convert.*`` holds what every converter shares: image copying, minimum area, ...).
-    """
-
-    @abstractmethod
-    def convert(self, src: Path, out: BenchmarkBuilder) -> None:
-        """Add everything under ``src`` to ``out``; raise :class:`ConvertError` on a bad layout."""
 
 
 def require_dir(path: Path, what: str) -> Path:

@@ -23,7 +23,6 @@ from pathlib import Path
 import numpy as np
 
 from lcdicd_zoo.data.convert.base import (
-    Converter,
     ConvertError,
     list_images,
     match_stems,
@@ -32,6 +31,7 @@ from lcdicd_zoo.data.convert.base import (
     require_dir,
 )
 from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
+from lcdicd_zoo.data.convert.converter import Converter
 
 #: change type (value // 50) -> change kind; type 0 (static) is no change
 CHANGE_TYPES = {1: "appeared", 2: "disappeared", 3: "changed", 4: "replaced"}

@@ -31,9 +31,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from lcdicd_zoo.data.convert.base import Converter, ConvertError, list_images, require_dir
+from lcdicd_zoo.data.convert.base import ConvertError, list_images, require_dir
 from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
 from lcdicd_zoo.data.convert.coco_import import coco_annotations, coco_stems, read_coco
+from lcdicd_zoo.data.convert.converter import Converter
 from lcdicd_zoo.data.format_v1 import read_rgb
 
 ROTATIONS = {"cw": cv2.ROTATE_90_CLOCKWISE, "ccw": cv2.ROTATE_90_COUNTERCLOCKWISE, "none": None}

@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lcdicd_zoo.data.convert.base import Converter, ConvertError, list_images, match_stems, read_label_map
+from lcdicd_zoo.data.convert.base import ConvertError, list_images, match_stems, read_label_map
 from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
+from lcdicd_zoo.data.convert.converter import Converter
 from lcdicd_zoo.data.convert.pairs import binary_change
 
 SUBSETS = ("GSV", "TSUNAMI")

@@ -28,7 +28,6 @@ from pathlib import Path
 import numpy as np
 
 from lcdicd_zoo.data.convert.base import (
-    Converter,
     ConvertError,
     list_images,
     match_stems,
@@ -36,6 +35,7 @@ from lcdicd_zoo.data.convert.base import (
     require_dir,
 )
 from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
+from lcdicd_zoo.data.convert.converter import Converter
 
 LAYOUTS = ("auto", "raw", "binary")
 SPLITS = ("train", "test")
