@@ -28,6 +28,7 @@ GROUPS = (
     "trainer",
     "experiment",
     "ae_variant",
+    "converter",
 )
 
 
