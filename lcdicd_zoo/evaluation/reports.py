@@ -83,7 +83,7 @@ def pixel_table(results: Sequence[MethodResult], masks: bool = False) -> Table |
     return table
 
 
-def _pct(v: float) -> float:
+def _percent(v: float) -> float:
     return 100.0 * v
 
 
@@ -107,16 +107,16 @@ def field_pixel_tables(results: Sequence[MethodResult]) -> list[Table]:
         glob.rows.append(
             [
                 r.name,
-                *(_pct(g[k]) for k in ("precision", "recall", "f1", "iou")),
-                _pct(p.f1max_global["f1"]),
+                *(_percent(g[k]) for k in ("precision", "recall", "f1", "iou")),
+                _percent(p.f1max_global["f1"]),
                 f"{p.f1max_global['tau']:.3f}",
             ]
         )
         per.rows.append(
             [
                 r.name,
-                *(_pct(i[k]) for k in ("precision", "recall", "f1", "iou")),
-                _pct(p.f1max_per_image["f1"]),
+                *(_percent(i[k]) for k in ("precision", "recall", "f1", "iou")),
+                _percent(p.f1max_per_image["f1"]),
                 f"{p.f1max_per_image['tau']:.3f}",
             ]
         )
