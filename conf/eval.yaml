@@ -13,13 +13,23 @@ defaults:
   - feature: generic_ae      # feature/ (generic_ae, thumbnail)
   - fusion: harmonic         # fusion/ (harmonic, arithmetic)
   - pooling: min             # pooling/ (min, mean)
+  - retrieval: lcd           # reference-based baselines: how a query's references are found (retrieval/: lcd, global)
+  - registration: homography # aligned_diff (and any baseline given registration: ${registration}): registration/
+  - feature@backbone: generic_ae   # feature_diff / patch_knn: the dense feature map (feature/ options with a feature_map: generic_ae, torchvision)
   - method@method.lcdicd: lcdicd
   - method@method.random: random   # every method that `methods` may name is configured under method.<name>
   - method@method.oracle: oracle
   - method@method.ae_baseline: ae_baseline
+  - method@method.pixel_diff: pixel_diff
+  - method@method.aligned_diff: aligned_diff
+  - method@method.ssim_diff: ssim_diff
+  - method@method.cva: cva
+  - method@method.pca_kmeans: pca_kmeans
+  - method@method.feature_diff: feature_diff
+  - method@method.patch_knn: patch_knn
   - _self_
 
-methods: [lcdicd, ae_baseline, random, oracle]  # the methods to run, in table order (method.* entries above)
+methods: [lcdicd, ae_baseline, random, oracle]  # the methods to run, in table order (method.* entries above; `python -m lcdicd_zoo leaderboard` runs every card)
 
 eval:
   setting: simultaneous      # simultaneous: methods find their own hypotheses; gt_viewpoint: given the GT reference

@@ -13,8 +13,8 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
+from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.errors import UserError
 
 COMMAND_ENV = "LCDICD_ZOO_COMMAND"
@@ -65,19 +65,16 @@ COMMANDS: dict[str, Command] = {
             "zoo",
             "lcdicd_zoo.commands.zoo:run",
             "zoo",
-            "rerun the baselines/ cards' configs; rewrite their metafiles, results and the index",
+            "rerun the baselines/ cards' configs; rewrite their metafiles and README results",
+        ),
+        Command(
+            "leaderboard",
+            "lcdicd_zoo.commands.leaderboard:run",
+            "leaderboard",
+            "every card's method on one benchmark, one run per setting: one table, a figure, the index",
         ),
     )
 }
-
-
-def config_dir() -> Path:
-    """The Hydra config directory: ``lcdicd_zoo/conf`` in a wheel, top-level ``conf/`` in a checkout."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "conf", here.parent / "conf"):
-        if (candidate / "benchmark.yaml").is_file():
-            return candidate
-    raise RuntimeError(f"lcdicd_zoo: no config directory found next to {here} (broken install?)")
 
 
 def usage() -> str:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from typing import Any
 
 import torch
 
@@ -54,3 +55,8 @@ class ChangeDetector(ABC):
     @abstractmethod
     def predict(self, query: Query) -> Prediction:
         """The LoC map (and hypotheses) of one query."""
+
+    def diagnostics(self) -> dict[str, Any]:
+        """Counts the method keeps over a run (e.g. failed registrations), read once after the last
+        query and written to ``metrics.json`` under ``methods.<name>.diagnostics`` (omitted when empty)."""
+        return {}

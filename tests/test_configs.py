@@ -24,7 +24,20 @@ def test_experiment_composes_and_states_its_command(name: str) -> None:
 
 
 @pytest.mark.parametrize(
-    "group", ["proposal", "fusion", "pooling", "feature", "method", "data", "ae_variant", "model", "trainer"]
+    "group",
+    [
+        "proposal",
+        "fusion",
+        "pooling",
+        "feature",
+        "method",
+        "data",
+        "ae_variant",
+        "model",
+        "trainer",
+        "retrieval",
+        "registration",
+    ],
 )
 def test_every_group_option_composes(group: str) -> None:
     config = "train" if group == "model" else "eval"
@@ -33,7 +46,7 @@ def test_every_group_option_composes(group: str) -> None:
         if group == "method":
             override = f"+method@method.extra={option}"
         cfg = compose(config, [override, *(["data.root=/x"] if option == "folder" else [])])
-        if group in ("proposal", "fusion", "pooling"):
+        if group in ("proposal", "fusion", "pooling", "registration"):
             assert callable(instantiate(cfg[group]))
 
 

@@ -1,4 +1,4 @@
-"""Zoo cards: every metafile's Config composes, and ``zoo`` rewrites cards and index from real runs."""
+"""Zoo cards: every metafile's Config composes, and ``zoo`` rewrites the cards from real runs."""
 
 from __future__ import annotations
 
@@ -58,6 +58,8 @@ def test_zoo_command_rewrites_cards_from_runs(tmp_path: Path) -> None:
     assert "data=synthetic_tiny" in oracle["Metadata"]["Command"]
     random = yaml.safe_load((root / "random" / "metafile.yml").read_text())["Models"][0]
     assert random["Results"][0]["Metrics"]["top-20% cov>=25%"] < 60
-    index = (root / "README.md").read_text()
-    assert "[oracle](oracle/README.md)" in index and "[random](random/README.md)" in index
     assert "| top-20% cov>=25%" not in (root / "random" / "README.md").read_text().split(RESULTS_START)[0]
+    assert (root / "README.md").read_bytes() == (
+        ROOT / "baselines" / "README.md"
+    ).read_bytes()  # the leaderboard's
+    assert "python -m lcdicd_zoo leaderboard" in r.stdout

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
@@ -22,7 +23,7 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import LoadReport, load_from_config
 from lcdicd_zoo.detector import ChangeDetector
-from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.evaluation.engine import (
     EvalSettings,
     MethodResult,
@@ -91,7 +92,12 @@ def build_method(cfg: DictConfig, name: str) -> ChangeDetector:
             f"unknown method {name!r} in methods=[...]; configured: {configured}. A method of your own needs "
             f"its config under method.{name} (e.g. +method@method.{name}={name})"
         )
-    detector = instantiate(cfg.method[name])
+    try:
+        detector = instantiate(cfg.method[name])
+    except InstantiationException as exc:
+        if isinstance(exc.__cause__, UserError):  # a constructor's own message, without Hydra's wrapping
+            raise exc.__cause__ from None
+        raise
     if not isinstance(detector, ChangeDetector):
         raise ConfigError(f"method.{name}._target_ built a {type(detector).__name__}, not a ChangeDetector")
     return detector

@@ -23,6 +23,8 @@ GROUPS = (
     "feature",
     "fusion",
     "pooling",
+    "retrieval",
+    "registration",
     "data",
     "trainer",
     "experiment",

@@ -1,4 +1,4 @@
-"""``python -m lcdicd_zoo zoo``: rerun the zoo cards and regenerate their numbers and the index."""
+"""``python -m lcdicd_zoo zoo``: rerun the zoo cards and rewrite their numbers (index: ``leaderboard``)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from lcdicd_zoo.zoo import load_cards, run_card, update_card, write_index
+from lcdicd_zoo.zoo import load_cards, run_card, update_card
 
 
 def run(cfg: DictConfig) -> list[str]:
@@ -14,11 +14,11 @@ def run(cfg: DictConfig) -> list[str]:
     names = list(cfg.zoo.cards) if cfg.zoo.cards is not None else None
     overrides = [str(o) for o in cfg.zoo.overrides]
     cards = load_cards(root, names)
-    if not cfg.zoo.index_only:
-        for card in cards:
-            metrics = run_card(card, overrides, Path(cfg.output_dir) / card.name)
-            update_card(card, metrics, overrides)
-            print(f"{card.name}: {card.folder / 'metafile.yml'} updated")
-    index = write_index(root, load_cards(root))
-    print(f"index: {index}")
+    for card in cards:
+        metrics = run_card(card, overrides, Path(cfg.output_dir) / card.name)
+        update_card(card, metrics, overrides)
+        print(f"{card.name}: {card.folder / 'metafile.yml'} updated")
+    print(
+        f"index: `python -m lcdicd_zoo leaderboard` rewrites {root / 'README.md'} from one run of all cards"
+    )
     return [c.name for c in cards]

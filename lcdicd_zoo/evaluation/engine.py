@@ -16,7 +16,7 @@ from collections import defaultdict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -69,6 +69,9 @@ class MethodResult:
     timings: dict[str, float]
     locs: LocStore
     hypotheses: dict[int, list[int]] = field(default_factory=dict)
+    diagnostics: dict[str, Any] = field(
+        default_factory=dict
+    )  # the detector's own counts (ChangeDetector.diagnostics)
 
 
 def select_queries(bench: Benchmark, max_queries: int | None, seed: int) -> list[int]:
@@ -179,4 +182,4 @@ def evaluate_method(
         timings["predict_ms_per_query"],
         protocol_s,
     )
-    return MethodResult(name, topx, lcd, pixels, timings, locs, hypotheses)
+    return MethodResult(name, topx, lcd, pixels, timings, locs, hypotheses, dict(detector.diagnostics()))

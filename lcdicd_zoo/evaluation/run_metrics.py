@@ -102,6 +102,7 @@ def build_metrics(
                 "lcd": r.lcd.summary() if r.lcd else None,
                 "pixels": r.pixels.summary() if r.pixels else None,
                 "timings": r.timings,
+                **({"diagnostics": r.diagnostics} if r.diagnostics else {}),
             }
             for r in results
         },

@@ -7,7 +7,9 @@ A :class:`FeatureExtractor` is an ``nn.Module`` with
 - ``forward(crops)``: ``(B, 3, h, w)`` float RGB in [0, 1] -> ``(B, dim)`` float;
 - ``prepare(bench, context)`` (optional): load or train what it needs, once, before any ``forward``;
 - ``fingerprint()``: a JSON-able dict of everything its output depends on (config, weights file
-  hash), which keys the on-disk cache of the map's features.
+  hash), which keys the on-disk cache of the map's features;
+- ``feature_map(images)`` (optional, for the dense baselines ``feature_diff`` and ``patch_knn``):
+  ``(B, 3, H, W)`` float RGB in [0, 1] -> ``(B, C, h, w)``, a spatial feature map of whole images.
 
 A new extractor is a subclass plus a ``conf/feature/<name>.yaml`` whose ``_target_`` points at it;
 its name is the file's name (README, "Add a feature extractor"; docs/architecture.md).
@@ -24,6 +26,7 @@ from torch import nn
 
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.errors import ConfigError
 
 
 def file_digest(path: Path) -> str:
@@ -42,3 +45,18 @@ class FeatureExtractor(nn.Module):
 
     def forward(self, crops: torch.Tensor) -> torch.Tensor:
         raise NotImplementedError
+
+
+def has_feature_map(extractor: object) -> bool:
+    """Whether ``extractor`` offers a spatial ``feature_map`` (see the module docstring)."""
+    return callable(getattr(extractor, "feature_map", None))
+
+
+def require_feature_map(extractor: object, owner: str) -> None:
+    """Refuse, naming ``owner``, an extractor without a spatial ``feature_map``."""
+    if not has_feature_map(extractor):
+        raise ConfigError(
+            f"{owner}: the feature extractor {type(extractor).__name__} has no spatial feature map "
+            "(feature_map); use a backbone that has one, e.g. feature@backbone=generic_ae or "
+            "feature@backbone=torchvision"
+        )

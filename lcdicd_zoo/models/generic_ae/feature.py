@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import torch
+import torch.nn.functional as F
 
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
@@ -19,13 +21,21 @@ class GenericAEFeature(FeatureExtractor):
 
     ``prepare`` takes the weights from ``generic_ae.checkpoint``, else the model cache for this
     benchmark and config, else trains the generic AE first (unless ``eval.train_missing=false``).
+    ``feature_map``: whole images resized to the AE input, the activations after encoder stages
+    ``map_layers`` (1-based; several are resized to the shallowest one's grid and concatenated).
     """
 
-    def __init__(self, model: GenericAETrainable, normalize: bool = True) -> None:
+    def __init__(
+        self, model: GenericAETrainable, normalize: bool = True, map_layers: Sequence[int] = (2,)
+    ) -> None:
         super().__init__()
         self.model = model
         self.input_size, self.dim = model.input_size, model.feature_dim
         self.normalize = bool(normalize)
+        self.map_layers = tuple(int(i) for i in map_layers)
+        depth = len(model.module["net"]["channels"])
+        if not self.map_layers or any(not 1 <= i <= depth for i in self.map_layers):
+            raise ValueError(f"map_layers must name encoder stages 1..{depth}, got {list(self.map_layers)}")
         self.net = None
         self.weights_digest: str | None = None
 
@@ -46,3 +56,23 @@ class GenericAEFeature(FeatureExtractor):
         if self.net is None:
             raise RuntimeError("prepare() first: no weights loaded")
         return self.net.encode(crops, normalize=self.normalize)
+
+    @torch.no_grad()
+    def feature_map(self, images: torch.Tensor) -> torch.Tensor:
+        """(B, 3, H, W) in [0, 1] -> (B, C, h, w): encoder activations at the AE's input size."""
+        if self.net is None:
+            raise RuntimeError("prepare() first: no weights loaded")
+        x = F.interpolate(images, size=self.input_size, mode="bilinear", align_corners=False, antialias=True)
+        maps, stage = [], 0
+        for layer in self.net.encoder:  # conv, norm, ReLU per stage
+            x = layer(x)
+            if isinstance(layer, torch.nn.ReLU):
+                stage += 1
+                if stage in self.map_layers:
+                    maps.append(x)
+                if stage >= max(self.map_layers):
+                    break
+        size = maps[0].shape[-2:]
+        return torch.cat(
+            [m if m.shape[-2:] == size else F.interpolate(m, size=size, mode="bilinear") for m in maps], 1
+        )

@@ -9,7 +9,6 @@ extractor), ``lcd`` (distances + NBNN + top-Y), ``icd`` (ranks + fusion + poolin
 
 from __future__ import annotations
 
-import logging
 import time
 from typing import Any
 
@@ -17,10 +16,8 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.features.base import FeatureExtractor
-from lcdicd_zoo.models.lcdicd.map_index import encode_batch, map_database
+from lcdicd_zoo.models.lcdicd.map_index import encode_batch, prepare_map_index
 from lcdicd_zoo.retrieval.database import FeatureDatabase, icd_ranks, lcd_search
-
-log = logging.getLogger(__name__)
 
 
 class LCDICDDetector(ChangeDetector):
@@ -61,28 +58,15 @@ class LCDICDDetector(ChangeDetector):
         self.map_from_cache = False
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
-        self.feature.prepare(bench, context)
-        self.feature.to(context.device)
-        t0 = time.perf_counter()
-        database, self.map_from_cache = map_database(
+        self.database, self.map_from_cache = prepare_map_index(
             bench,
             self.proposal,
             self.feature,
-            cache_dir=context.cache_dir,
+            context,
             use_cache=self.cache_features,
             batch_images=self.batch_images,
-            device=context.device,
             progress=self.progress,
         )
-        log.info(
-            "lcdicd: map of %d images x %d parts x %d-d features (%s, %.1f s)",
-            database.num_images,
-            database.num_parts,
-            database.feats.shape[-1],
-            "cache" if self.map_from_cache else "encoded",
-            time.perf_counter() - t0,
-        )
-        self.database = FeatureDatabase(database.ids, database.feats.to(context.device))
 
     def predict(self, query: Query) -> Prediction:
         if self.database is None:

@@ -9,6 +9,7 @@ re-encode the map and any change re-encodes it.
 from __future__ import annotations
 
 import logging
+import time
 from collections import defaultdict
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -17,6 +18,7 @@ import torch
 from tqdm.auto import tqdm
 
 from lcdicd_zoo.configs import fingerprint
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.features.base import FeatureExtractor
@@ -117,3 +119,41 @@ def map_database(
         tmp.replace(path)
         log.info("lcdicd: map features cached in %s", path)
     return db, False
+
+
+def prepare_map_index(
+    bench: Benchmark,
+    proposal: Proposal,
+    extractor: FeatureExtractor,
+    context: RunContext,
+    *,
+    use_cache: bool = True,
+    batch_images: int = 16,
+    progress: bool = True,
+    owner: str = "lcdicd",
+) -> tuple[FeatureDatabase, bool]:
+    """Prepare ``extractor`` (find or train its weights) and load or encode the map's features onto the
+    run's device: (database, whether it came from the cache). ``owner`` names the caller in the log."""
+    extractor.prepare(bench, context)
+    extractor.to(context.device)
+    t0 = time.perf_counter()
+    database, from_cache = map_database(
+        bench,
+        proposal,
+        extractor,
+        cache_dir=context.cache_dir,
+        use_cache=use_cache,
+        batch_images=batch_images,
+        device=context.device,
+        progress=progress,
+    )
+    log.info(
+        "%s: map of %d images x %d parts x %d-d features (%s, %.1f s)",
+        owner,
+        database.num_images,
+        database.num_parts,
+        database.feats.shape[-1],
+        "cache" if from_cache else "encoded",
+        time.perf_counter() - t0,
+    )
+    return FeatureDatabase(database.ids, database.feats.to(context.device)), from_cache

@@ -1,0 +1,11 @@
+Collections:
+- Name: cva
+  Metadata:
+    Training Data: none
+    Architecture: magnitude of the standardised colour change vector divided by its
+      Otsu threshold
+  README: baselines/cva/README.md
+Models:
+- Name: cva
+  In Collection: cva
+  Config: conf/experiment/zoo_cva.yaml

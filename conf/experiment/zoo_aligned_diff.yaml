@@ -1,0 +1,10 @@
+# @package _global_
+# Zoo card baselines/aligned_diff: pixel_diff after an ORB + RANSAC homography (ECC fallback) on the default
+# synthetic benchmark, simultaneous setting (references by LCD-ICD's retrieval).
+#   python -m lcdicd_zoo eval +experiment=zoo_aligned_diff
+defaults:
+  - override /data: synthetic      # the default synthetic benchmark
+  - override /retrieval: lcd       # references found by LCD-ICD's NBNN (grid5, generic AE)
+  - override /registration: homography  # ORB + RANSAC, ECC refinement and fallback
+
+methods: [aligned_diff]            # this card's method alone

@@ -1,0 +1,9 @@
+# @package _global_
+# Zoo card baselines/pca_kmeans: Celik's PCA-k-means on the difference image on the default synthetic
+# benchmark, simultaneous setting (references by LCD-ICD's retrieval).
+#   python -m lcdicd_zoo eval +experiment=zoo_pca_kmeans
+defaults:
+  - override /data: synthetic      # the default synthetic benchmark
+  - override /retrieval: lcd       # references found by LCD-ICD's NBNN (grid5, generic AE)
+
+methods: [pca_kmeans]              # this card's method alone

@@ -1,0 +1,9 @@
+# @package _global_
+# Zoo card baselines/pixel_diff: the per-pixel difference to the reference (colour-standardised, smoothed) on
+# the default synthetic benchmark, simultaneous setting (references by LCD-ICD's retrieval).
+#   python -m lcdicd_zoo eval +experiment=zoo_pixel_diff
+defaults:
+  - override /data: synthetic      # the default synthetic benchmark
+  - override /retrieval: lcd       # references found by LCD-ICD's NBNN (grid5, generic AE)
+
+methods: [pixel_diff]              # this card's method alone

@@ -1,0 +1,22 @@
+# Every zoo card's method on one benchmark in one run per setting: one leaderboard table, a figure, and the index baselines/README.md.
+#   python -m lcdicd_zoo leaderboard                                   # the default benchmark, both settings
+#   python -m lcdicd_zoo leaderboard data=folder data.root=/path/to/benchmark
+#   python -m lcdicd_zoo leaderboard leaderboard.cards=[pixel_diff,lcdicd,random] leaderboard.settings=[gt_viewpoint]
+# Every other override (data, eval, feature, retrieval, ...) applies to every card, as on the eval command line.
+defaults:
+  - eval                     # the eval config: data, protocol, every method's config
+  - _self_
+
+leaderboard:
+  root: baselines            # the cards' folder (relative to the working directory); each card names its method and config
+  cards: null                # null: every card; else a list of card names
+  settings: [simultaneous, gt_viewpoint]  # one eval run per setting, every card's method in each
+  sort_by: [20, 0.5]         # rows sorted by top-X accuracy at (X, theta), best first
+  write_index: null          # rewrite <root>/README.md and <root>/leaderboard.png: null = only when the run's data is the cards' own benchmark
+
+eval:
+  n_overlays: 2              # fewer overlays: each holds every card's LoC map
+
+hydra:
+  job:
+    name: leaderboard

@@ -1,0 +1,8 @@
+# pixel_diff after registering the reference to the query (ORB + RANSAC homography, ECC fallback); uncovered pixels get uncovered_loc.
+_target_: lcdicd_zoo.models.differencing.detector.PixelDiffDetector
+retrieval: ${retrieval}      # the references in the simultaneous setting (retrieval/: lcd, global); the GT reference alone in gt_viewpoint
+pooling: ${pooling}          # pixel-wise pooling over the maps of the retrieval.top references compared (pooling/: min, mean)
+sigma: 2.0                   # Gaussian smoothing sigma in query pixels (as pixel_diff)
+normalize: true              # standardise each image per channel over the covered pixels before differencing
+registration: ${registration}  # how the reference is registered (conf/registration/homography.yaml); a failure = unaligned, counted
+uncovered_loc: 0.0           # LoC of query pixels the warped reference does not cover: 0 = no evidence of change (the lowest a difference can be)

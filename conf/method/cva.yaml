@@ -1,0 +1,8 @@
+# Change vector analysis: the magnitude of the colour change vector, divided by its Otsu threshold (1 = the automatic boundary).
+_target_: lcdicd_zoo.models.differencing.detector.CVADetector
+retrieval: ${retrieval}      # the references in the simultaneous setting (retrieval/: lcd, global); the GT reference alone in gt_viewpoint
+pooling: ${pooling}          # pixel-wise pooling over the maps of the retrieval.top references compared (pooling/: min, mean)
+normalize: true              # standardise each image per channel before the change vector
+bins: 256                    # histogram bins of Otsu's threshold
+registration: null           # none: unaligned (set to ${registration} to register first)
+uncovered_loc: 0.0           # LoC of uncovered query pixels (with a registration only)

@@ -1,0 +1,113 @@
+"""``python -m lcdicd_zoo leaderboard``: every card's method in one eval run per setting, one leaderboard.
+
+Each card's method is composed from the card's own experiment (``+experiment=zoo_<card>``) plus the
+run's overrides and resolved there, so it is exactly the card's config; then all of them run in one
+eval per setting — same benchmark, queries, per-query databases and top-X cut — under the card's
+name. Writes ``<setting>/`` (every eval output), ``leaderboard.md/.csv/.json``, ``leaderboard.png``
+and, when ``leaderboard.write_index`` allows, the index ``baselines/README.md`` and its figure.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf, open_dict
+
+from lcdicd_zoo.commands.eval import run as run_eval
+from lcdicd_zoo.configs import config_dir
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.zoo import Card, load_cards
+from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, write_index
+
+
+def _own(override: str) -> bool:
+    """Whether an override is the leaderboard's own (not handed to the cards' compositions)."""
+    key = override.lstrip("+~").split("=")[0]
+    return key in ("methods", "output_dir") or key.startswith(("leaderboard.", "hydra.", "hydra/"))
+
+
+def run_overrides() -> list[str]:
+    """The command line's overrides that configure the cards too (everything but the leaderboard's own)."""
+    if not HydraConfig.initialized():
+        return []
+    return [o for o in HydraConfig.get().overrides.task if not _own(o)]
+
+
+def compose_eval(overrides: list[str]) -> DictConfig:
+    if GlobalHydra.instance().is_initialized():
+        return compose("eval", overrides=overrides)
+    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+        return compose("eval", overrides=overrides)
+
+
+def card_methods(cards: list[Card], overrides: list[str]) -> dict[str, dict[str, Any]]:
+    """Each card's method config, composed from its experiment and ``overrides`` and resolved there."""
+    nodes = {}
+    for card in cards:
+        cfg = compose_eval([f"+experiment={card.experiment}", *overrides])
+        name = card.model["Name"]
+        if name not in cfg.method:
+            raise ConfigError(
+                f"{card.folder / 'metafile.yml'}: method {name!r} is not configured by {card.experiment}"
+            )
+        nodes[card.name] = OmegaConf.to_container(cfg.method[name], resolve=True)
+    return nodes
+
+
+def should_write_index(cfg: DictConfig, cards: list[Card]) -> bool:
+    """``leaderboard.write_index``; null = the run's data is the data the cards' own experiment composes."""
+    if cfg.leaderboard.write_index is not None:
+        return bool(cfg.leaderboard.write_index)
+    own = compose_eval([f"+experiment={cards[0].experiment}"]).data
+    return OmegaConf.to_container(own, resolve=True) == OmegaConf.to_container(cfg.data, resolve=True)
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    lb = cfg.leaderboard
+    root = Path(lb.root).expanduser()
+    cards = load_cards(root, list(lb.cards) if lb.cards is not None else None)
+    if not cards:
+        raise ConfigError(f"leaderboard: no cards under {root}")
+    settings, sort_by = list(lb.settings), [float(v) for v in lb.sort_by]
+    nodes = card_methods(cards, run_overrides())
+    out = Path(cfg.output_dir)
+    runs: dict[str, dict[str, Any]] = {}
+    for setting in settings:
+        run_cfg = cfg.copy()
+        with open_dict(run_cfg):
+            run_cfg.method = nodes
+            run_cfg.methods = list(nodes)
+            run_cfg.eval.setting = setting
+            run_cfg.output_dir = str(out / setting)
+        runs[setting] = run_eval(run_cfg)
+    by_name = {c.name: c for c in cards}
+    tables = [leaderboard_table(runs[s], by_name, sort_by) for s in settings]
+    (out / "leaderboard.md").write_text("\n\n".join(t.to_markdown() for t in tables) + "\n", encoding="utf-8")
+    csv = "".join(f"# {t.title}\n{t.to_csv()}" for t in tables)
+    (out / "leaderboard.csv").write_text(csv, encoding="utf-8")
+    summary = {"settings": settings, "sort_by": sort_by, "tables": [t.to_json() for t in tables],
+               "runs": {s: str(out / s / "metrics.json") for s in settings}}  # fmt: skip
+    (out / "leaderboard.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
+    figure = plot_leaderboard(runs, sort_by, out / "leaderboard.png")
+    for t in tables:
+        print(t.to_markdown(), end="\n\n")
+    if should_write_index(cfg, cards):
+        shutil.copyfile(figure, root / "leaderboard.png")
+        env = next(iter(runs.values()))["environment"]
+        seconds = sum(float(r["eval_s"]) for r in runs.values())
+        footer = (
+            f"Command: `python -m lcdicd_zoo leaderboard` ({', '.join(settings)}: one eval run each, "
+            f"every card's method on the same queries, databases and top-X cut); hardware: "
+            f"{env['cpu_count']} x {env['processor'] or env['machine']}, {env['torch_threads']} threads; "
+            f"{seconds:.0f} s."
+        )
+        linked = [leaderboard_table(runs[s], by_name, sort_by, links=True) for s in settings]
+        print(f"index: {write_index(root, linked, 'leaderboard.png', footer)}")
+    print(f"leaderboard: {out / 'leaderboard.md'}")
+    return {"runs": runs, "tables": [t.to_json() for t in tables]}

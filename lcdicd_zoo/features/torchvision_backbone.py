@@ -1,0 +1,146 @@
+"""``feature=torchvision``: a torchvision classification backbone cut at one layer, with local weights.
+
+Nothing is downloaded unless asked for. ``weights`` is
+
+- a path to a state dict saved with ``torch.save(model.state_dict(), path)`` (or a checkpoint holding
+  one under ``state_dict``), loaded with ``weights_only=True`` and strict keys: the intended use;
+- ``random``: the architecture's seeded random initialisation (a control, not a pretrained model);
+- a torchvision weights name (``DEFAULT``, ``IMAGENET1K_V1``, ...): torchvision's own file, read from
+  the torch hub cache (``$TORCH_HOME/hub/checkpoints``) or downloaded there; without internet this
+  stops with a message saying where to put the file instead.
+
+``feature_map(images)``: the ImageNet-standardised images at their own size through the network up
+to ``layer`` — (B, C, h, w). ``forward(crops)``: the crops (resized by the caller to ``input_size``)
+through the same layers, global-average-pooled and L2-normalised (``normalize``) — (B, C).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from lcdicd_zoo.errors import ConfigError, UserError
+from lcdicd_zoo.features.base import FeatureExtractor, file_digest
+
+IMAGENET_MEAN = (0.485, 0.456, 0.406)
+IMAGENET_STD = (0.229, 0.224, 0.225)
+
+
+def _load_state_dict(path: Path) -> dict[str, torch.Tensor]:
+    if not path.is_file():
+        raise UserError(f"feature.weights={path}: no such file (a state dict saved with torch.save)")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's to fix
+        raise UserError(f"feature.weights={path}: not a readable torch state dict ({exc})") from None
+    if isinstance(payload, dict) and isinstance(payload.get("state_dict"), dict):
+        payload = payload["state_dict"]
+    if not isinstance(payload, dict):
+        raise UserError(f"feature.weights={path}: holds a {type(payload).__name__}, not a state dict")
+    return payload
+
+
+def torchvision_weights(arch: str, name: str) -> dict[str, torch.Tensor]:
+    """torchvision's named weights of ``arch`` (hub cache, else a download); a clear error offline."""
+    import torchvision
+
+    try:
+        enum = torchvision.models.get_model_weights(arch)
+        weights = enum[name] if name != "DEFAULT" else enum.DEFAULT
+    except (KeyError, ValueError) as exc:
+        raise ConfigError(
+            f"feature.weights={name}: not a torchvision weights name of {arch} ({exc})"
+        ) from None
+    hub = Path(torch.hub.get_dir()) / "checkpoints" / Path(weights.url).name
+    try:
+        return weights.get_state_dict(progress=False, check_hash=True)
+    except OSError as exc:  # URLError, socket errors, a read-only cache
+        raise UserError(
+            f"feature.weights={name}: torchvision could not download {weights.url} ({exc}). Without "
+            f"internet, copy that file to {hub} (the torch hub cache), or pass "
+            "feature.weights=/path/to/state_dict.pth"
+        ) from None
+
+
+def build_body(arch: str, layer: str) -> nn.Module:
+    """The torchvision model ``arch`` (random initialisation) truncated after its child module ``layer``."""
+    import torchvision
+
+    try:
+        model = torchvision.models.get_model(arch, weights=None)
+    except ValueError as exc:
+        raise ConfigError(f"feature.arch={arch}: {exc}") from None
+    children = dict(model.named_children())
+    if layer not in children:
+        raise ConfigError(f"feature.layer={layer}: {arch} has the child modules {list(children)}")
+    return model
+
+
+class TorchvisionBackbone(FeatureExtractor):
+    """A torchvision backbone up to ``layer`` (a top-level child, e.g. ``layer2`` of a ResNet)."""
+
+    def __init__(
+        self,
+        arch: str = "resnet18",
+        weights: str = "random",
+        layer: str = "layer2",
+        size: Sequence[int] = (224, 224),
+        normalize: bool = True,
+        seed: int = 0,
+    ) -> None:
+        super().__init__()
+        self.arch, self.layer, self.normalize, self.seed = str(arch), str(layer), bool(normalize), int(seed)
+        self.input_size = (int(size[0]), int(size[1]))
+        self.weights = str(weights)
+        with torch.random.fork_rng():
+            torch.manual_seed(self.seed)
+            model = build_body(self.arch, self.layer)
+        if self.weights == "random":
+            self.weights_id = f"random:{self.seed}"
+        elif Path(self.weights).suffix or "/" in self.weights:
+            path = Path(self.weights).expanduser()
+            state = _load_state_dict(path)
+            try:
+                model.load_state_dict(state, strict=True)
+            except RuntimeError as exc:
+                raise UserError(
+                    f"feature.weights={path}: does not fit {self.arch}: {str(exc)[:300]}"
+                ) from None
+            self.weights_id = f"file:{file_digest(path)}"
+        else:
+            model.load_state_dict(torchvision_weights(self.arch, self.weights), strict=True)
+            self.weights_id = f"torchvision:{self.weights}"
+        layers = []
+        for name, child in model.named_children():
+            layers.append(child)
+            if name == self.layer:
+                break
+        self.body = nn.Sequential(*layers).eval()
+        self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).reshape(1, 3, 1, 1))
+        self.register_buffer("std", torch.tensor(IMAGENET_STD).reshape(1, 3, 1, 1))
+        with torch.no_grad():
+            self.dim = int(self.body(torch.zeros(1, 3, 64, 64)).shape[1])
+
+    def fingerprint(self) -> dict[str, Any]:
+        return {
+            "name": "torchvision",
+            "arch": self.arch,
+            "layer": self.layer,
+            "weights": self.weights_id,
+            "size": list(self.input_size),
+            "normalize": self.normalize,
+        }
+
+    @torch.no_grad()
+    def feature_map(self, images: torch.Tensor) -> torch.Tensor:
+        return self.body((images - self.mean) / self.std)
+
+    @torch.no_grad()
+    def forward(self, crops: torch.Tensor) -> torch.Tensor:
+        v = self.feature_map(crops).mean(dim=(2, 3))
+        return F.normalize(v, dim=1) if self.normalize else v

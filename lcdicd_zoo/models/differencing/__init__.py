@@ -1,0 +1,1 @@
+"""Classical differencing baselines: pixel and aligned difference, SSIM, CVA, PCA-k-means."""

@@ -1,0 +1,99 @@
+"""The classical differencing baselines as change detectors (architecture §6.8, §6.10).
+
+``method=pixel_diff`` and ``method=aligned_diff`` are :class:`PixelDiffDetector` without and with a
+registration; ``ssim_diff``, ``cva`` and ``pca_kmeans`` the other classes. All of them compare the
+query with its references through :class:`~lcdicd_zoo.models.reference.detector.ReferenceDetector`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from torch import Tensor
+
+from lcdicd_zoo.models.differencing.pca_kmeans import pca_kmeans_score
+from lcdicd_zoo.models.differencing.pixel import change_magnitude, cva_score, pixel_difference
+from lcdicd_zoo.models.differencing.ssim import ssim_change
+from lcdicd_zoo.models.reference.detector import ReferenceDetector
+from lcdicd_zoo.models.reference.registration import HomographyRegistration
+from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval
+
+
+class PixelDiffDetector(ReferenceDetector):
+    """LoC = ``|G_σ * (n(q) − n(r))|₂``: per-image colour standardisation, Gaussian smoothing, channel L2."""
+
+    def __init__(
+        self,
+        retrieval: ReferenceRetrieval,
+        pooling: Any,
+        sigma: float = 1.0,
+        normalize: bool = True,
+        registration: HomographyRegistration | None = None,
+        uncovered_loc: float = 0.0,
+    ) -> None:
+        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        self.sigma, self.normalize = float(sigma), bool(normalize)
+
+    def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
+        return pixel_difference(query, reference, covered, self.sigma, self.normalize)
+
+
+class SSIMDiffDetector(ReferenceDetector):
+    """LoC = ``1 − SSIM`` (Gaussian window σ = 1.5, 11 × 11, C1 = (0.01 L)², C2 = (0.03 L)², L = 1)."""
+
+    def __init__(
+        self,
+        retrieval: ReferenceRetrieval,
+        pooling: Any,
+        sigma: float = 1.5,
+        radius: int = 5,
+        registration: HomographyRegistration | None = None,
+        uncovered_loc: float = 0.0,
+    ) -> None:
+        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        self.sigma, self.radius = float(sigma), int(radius)
+
+    def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
+        return ssim_change(query, reference, covered, sigma=self.sigma, radius=self.radius)
+
+
+class CVADetector(ReferenceDetector):
+    """LoC = CVA magnitude ``|n(q) − n(r)|`` divided by its Otsu threshold (1 = the automatic boundary)."""
+
+    def __init__(
+        self,
+        retrieval: ReferenceRetrieval,
+        pooling: Any,
+        normalize: bool = True,
+        bins: int = 256,
+        registration: HomographyRegistration | None = None,
+        uncovered_loc: float = 0.0,
+    ) -> None:
+        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        self.normalize, self.bins = bool(normalize), int(bins)
+
+    def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
+        return cva_score(query, reference, covered, self.normalize, self.bins)
+
+
+class PCAKMeansDetector(ReferenceDetector):
+    """LoC = Celik's PCA-k-means soft score on the CVA magnitude image (block ``h``, ``S`` components)."""
+
+    def __init__(
+        self,
+        retrieval: ReferenceRetrieval,
+        pooling: Any,
+        block: int = 5,
+        n_components: int = 3,
+        iterations: int = 30,
+        normalize: bool = True,
+        registration: HomographyRegistration | None = None,
+        uncovered_loc: float = 0.0,
+    ) -> None:
+        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        self.block, self.n_components, self.iterations = int(block), int(n_components), int(iterations)
+        self.normalize = bool(normalize)
+
+    def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
+        d = change_magnitude(query, reference, covered, self.normalize)
+        return pca_kmeans_score(d, covered, self.block, self.n_components, self.iterations)

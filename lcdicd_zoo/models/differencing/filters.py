@@ -1,0 +1,75 @@
+"""Gaussian smoothing restricted to a mask, and per-image colour normalisation (docs/architecture.md §6.8).
+
+Every filter here is a normalised convolution: ``G(x · m) / G(m)`` with zero padding, so the window
+is truncated at the image border and at the edge of the mask and its weights renormalised over the
+pixels it still covers. Where ``G(m) = 0`` (no covered pixel under the window) the result is 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor
+
+
+def gaussian_kernel1d(sigma: float, radius: int | None = None) -> Tensor:
+    """The 1-D Gaussian ``exp(-x² / 2σ²)`` on ``x = -radius .. radius``, summing to 1.
+
+    ``radius`` defaults to ``ceil(3σ)``; ``σ = 0`` gives the identity kernel ``[1]``.
+    """
+    if sigma < 0:
+        raise ValueError(f"sigma must be >= 0, got {sigma}")
+    if sigma == 0:
+        return torch.ones(1, dtype=torch.float64)
+    r = int(math.ceil(3 * sigma)) if radius is None else int(radius)
+    x = torch.arange(-r, r + 1, dtype=torch.float64)
+    k = torch.exp(-(x**2) / (2 * sigma**2))
+    return k / k.sum()
+
+
+def _separable(x: Tensor, kernel: Tensor) -> Tensor:
+    """(B, C, H, W) convolved with ``kernel`` along H then W, zero padding, same size."""
+    c = x.shape[1]
+    k = kernel.to(x.dtype).to(x.device)
+    r = (k.numel() - 1) // 2
+    kh = k.reshape(1, 1, -1, 1).expand(c, 1, -1, 1)
+    kw = k.reshape(1, 1, 1, -1).expand(c, 1, 1, -1)
+    x = F.conv2d(x, kh, padding=(r, 0), groups=c)
+    return F.conv2d(x, kw, padding=(0, r), groups=c)
+
+
+def masked_blur(x: Tensor, mask: Tensor | None, sigma: float, radius: int | None = None) -> Tensor:
+    """``G_σ(x · m) / G_σ(m)`` per channel: a Gaussian mean over the covered pixels of each window.
+
+    ``x`` (C, H, W) or (B, C, H, W); ``mask`` (H, W) bool/float or None (every pixel covered).
+    ``σ = 0`` returns ``x`` (0 where uncovered).
+    """
+    squeeze = x.ndim == 3
+    xb = x[None] if squeeze else x
+    m = torch.ones(xb.shape[-2:], dtype=xb.dtype, device=xb.device) if mask is None else mask.to(xb.dtype)
+    m = m.expand(xb.shape[0], 1, *m.shape[-2:])
+    kernel = gaussian_kernel1d(sigma, radius)
+    num = _separable(xb * m, kernel)
+    den = _separable(m.contiguous(), kernel)
+    out = torch.where(den > 1e-12, num / den.clamp_min(1e-12), torch.zeros_like(num))
+    return out[0] if squeeze else out
+
+
+def normalize_colours(image: Tensor, mask: Tensor | None = None, eps: float = 1e-6) -> Tensor:
+    """Per-channel ``(x − mean) / std`` over the covered pixels (population std).
+
+    ``image`` (C, H, W). A channel with ``std <= eps`` (constant up to rounding) becomes 0, as do the
+    uncovered pixels.
+    """
+    m = torch.ones(image.shape[-2:], dtype=torch.bool, device=image.device) if mask is None else mask.bool()
+    n = m.sum()
+    if int(n) == 0:
+        return torch.zeros_like(image)
+    w = m.to(image.dtype)
+    mean = (image * w).sum(dim=(1, 2), keepdim=True) / n
+    var = (((image - mean) * w) ** 2).sum(dim=(1, 2), keepdim=True) / n
+    std = var.sqrt()
+    out = torch.where(std > eps, (image - mean) / std.clamp_min(eps), torch.zeros_like(image))
+    return out * w

@@ -1,0 +1,1 @@
+"""``feature_diff``: the distance between dense feature maps of the query and its reference."""

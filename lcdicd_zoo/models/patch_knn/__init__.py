@@ -1,0 +1,1 @@
+"""``patch_knn``: PatchCore-style anomaly scoring against a memory bank of patch features."""

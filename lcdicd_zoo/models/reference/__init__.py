@@ -1,0 +1,1 @@
+"""What the reference-based baselines share: the retrieval step, registration, and the detector frame."""

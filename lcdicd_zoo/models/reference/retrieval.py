@@ -1,0 +1,102 @@
+"""The shared retrieval step of the reference-based baselines: which map images a query is compared with.
+
+In the GT-viewpoint setting the GT reference is the single hypothesis (no search). In the
+simultaneous setting :class:`ReferenceRetrieval` searches the query's database with LCD-ICD's own
+machinery — the cached map index (:func:`~lcdicd_zoo.models.lcdicd.map_index.prepare_map_index`) and
+NBNN (:func:`~lcdicd_zoo.retrieval.lcd_search`) — and returns the ``n_hypotheses`` best map images,
+best first (architecture §6.10). ``retrieval=lcd`` uses the run's proposals and feature (so its
+hypotheses are LCD-ICD's); ``retrieval=global`` the full image only, i.e. the nearest neighbours of
+one global descriptor per image.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import cv2
+import torch
+from torch import Tensor
+
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.tensors import to_tensor
+from lcdicd_zoo.detector import Query
+from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.models.lcdicd.map_index import encode_batch, prepare_map_index
+from lcdicd_zoo.retrieval.database import FeatureDatabase, lcd_search
+
+
+class ReferenceRetrieval:
+    """NBNN over bags of part features (``proposal`` + ``feature``), the ``n_hypotheses`` best, best first.
+
+    A detector compares the query with the best ``top`` of them (1 = top-1) and pools their maps.
+    """
+
+    def __init__(
+        self,
+        proposal: Any,
+        feature: FeatureExtractor,
+        n_hypotheses: int = 10,
+        top: int = 1,
+        w_full: float = 1.0,
+        w_opr: float = 1.0 / 20,
+        squared: bool = False,
+        distance: str = "exact",
+        batch_images: int = 16,
+        cache_features: bool = True,
+        progress: bool = True,
+    ) -> None:
+        if not 1 <= top <= n_hypotheses:
+            raise ValueError(f"retrieval.top must be in 1 .. n_hypotheses ({n_hypotheses}), got {top}")
+        self.proposal, self.feature = proposal, feature
+        self.n_hypotheses, self.top = int(n_hypotheses), int(top)
+        self.search = {
+            "w_full": float(w_full),
+            "w_opr": float(w_opr),
+            "squared": bool(squared),
+            "distance": distance,
+        }
+        self.batch_images, self.cache_features, self.progress = (
+            int(batch_images),
+            bool(cache_features),
+            progress,
+        )
+        self.database: FeatureDatabase | None = None
+
+    def prepare(self, bench: Benchmark, context: RunContext) -> None:
+        self.database, _ = prepare_map_index(
+            bench,
+            self.proposal,
+            self.feature,
+            context,
+            use_cache=self.cache_features,
+            batch_images=self.batch_images,
+            progress=self.progress,
+            owner="retrieval",
+        )
+
+    def find(self, query: Query) -> tuple[Tensor, Tensor | None]:
+        """(hypothesis ids (Y,), NBNN scores (Y,) or None): the GT reference alone when the query has one."""
+        if query.gt_reference_id is not None:
+            return torch.tensor([int(query.gt_reference_id)]), None
+        if self.database is None:
+            raise RuntimeError("prepare() first")
+        dev = self.database.feats.device
+        feats = encode_batch(query.image[None].to(dev), self.proposal, self.feature)[0]
+        db = self.database.subset(query.database_ids.to(dev))
+        found = lcd_search(feats, db, self.n_hypotheses, **self.search)
+        return found.hypothesis_ids.cpu(), found.hypothesis_scores.cpu()
+
+
+def load_reference(bench: Benchmark, image_id: int, size: tuple[int, int]) -> Tensor:
+    """Map image ``image_id`` as (3, H, W) floats in [0, 1] at ``size`` = (H, W) of the query.
+
+    A reference of another size is resized to the query's (area interpolation when shrinking,
+    bilinear when enlarging), so every pixel comparison is between images of one size.
+    """
+    rgb = bench.load_image(int(image_id))
+    h, w = size
+    if rgb.shape[:2] != (h, w):
+        shrink = rgb.shape[0] * rgb.shape[1] > h * w
+        rgb = cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA if shrink else cv2.INTER_LINEAR)
+    return to_tensor(rgb)

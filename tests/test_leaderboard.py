@@ -1,0 +1,70 @@
+"""``leaderboard``: every card's method in one eval run per setting, one sorted table, a figure, the index."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from lcdicd_zoo.zoo import load_cards
+from lcdicd_zoo.zoo.leaderboard import INDEX_END, INDEX_START, leaderboard_table, write_index
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_leaderboard_runs_cards_together_in_both_settings(tmp_path: Path) -> None:
+    """Three cards on the tiny preset (4 queries): one eval per setting with all three methods, rows
+    sorted by top-20 % at θ = 0.5 (the oracle first), LCD R@1 only for the retrieving card in the
+    simultaneous setting; the run's overrides reach the cards (feature=thumbnail in pixel_diff's
+    retrieval); the tiny data is not the cards' benchmark, so the index is left alone; then the index
+    written from the same runs holds both tables and the figure."""
+    root = tmp_path / "baselines"
+    shutil.copytree(ROOT / "baselines", root)
+    before = (root / "README.md").read_text()
+    out = tmp_path / "out"
+    r = subprocess.run(
+        [sys.executable, "-m", "lcdicd_zoo", "leaderboard", f"leaderboard.root={root}",
+         "leaderboard.cards=[random,oracle,pixel_diff]", "data=synthetic_tiny", "eval.db_size=all",
+         "eval.max_queries=4", "eval.progress=false", "eval.n_overlays=0", "feature=thumbnail",
+         f"hydra.run.dir={out}"],
+        cwd=tmp_path, env={**os.environ, "LCDICD_ZOO_CACHE": str(tmp_path / "cache")},
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert (root / "README.md").read_text() == before and not (root / "leaderboard.png").exists()
+    runs = {s: json.loads((out / s / "metrics.json").read_text()) for s in ("simultaneous", "gt_viewpoint")}
+    for setting, metrics in runs.items():
+        assert metrics["protocol"]["setting"] == setting and list(metrics["methods"]) == [
+            "oracle",
+            "pixel_diff",
+            "random",
+        ]
+        assert metrics["config"]["method"]["pixel_diff"]["retrieval"]["feature"]["_target_"].endswith(
+            "ThumbnailFeature"
+        )
+    cards = {c.name: c for c in load_cards(root)}
+    tables = [leaderboard_table(runs[s], cards, (20, 0.5), links=True) for s in runs]
+    sim, gt = tables
+    assert sim.rows[0][0] == "[oracle](oracle/README.md)" and sim.rows[0][4] == 100.0
+    assert sim.columns[4] == "top-20% cov>=50%" and [r[4] for r in sim.rows] == sorted(
+        (r[4] for r in sim.rows), reverse=True
+    )
+    lcd = {r[0]: r[9] for r in sim.rows}
+    assert lcd["[random](random/README.md)"] == "-" and isinstance(
+        lcd["[pixel_diff](pixel_diff/README.md)"], float
+    )
+    assert all(r[9] == "-" for r in gt.rows)  # no retrieval when the GT reference is given
+    text = (out / "leaderboard.md").read_text()
+    assert (
+        "simultaneous setting" in text
+        and "gt_viewpoint setting" in text
+        and (out / "leaderboard.png").stat().st_size
+    )
+    index = write_index(root, tables, "leaderboard.png", "Command: test")
+    written = index.read_text()
+    assert written.count(INDEX_START) == 1 and written.count(INDEX_END) == 1
+    assert "gt_viewpoint setting" in written and "![leaderboard](leaderboard.png)" in written
+    assert written.startswith(before.split("<!-- index:start")[0])  # the hand-written head is kept
