@@ -8,9 +8,9 @@ pixels it still covers. Where ``G(m) = 0`` (no covered pixel under the window) t
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import torch
-import torch.nn.functional as F
 from torch import Tensor
 
 
@@ -29,32 +29,37 @@ def gaussian_kernel1d(sigma: float, radius: int | None = None) -> Tensor:
     return k / k.sum()
 
 
-def _separable(x: Tensor, kernel: Tensor) -> Tensor:
-    """(B, C, H, W) convolved with ``kernel`` along H then W, zero padding, same size."""
-    c = x.shape[1]
-    k = kernel.to(x.dtype).to(x.device)
-    r = (k.numel() - 1) // 2
-    kh = k.reshape(1, 1, -1, 1).expand(c, 1, -1, 1)
-    kw = k.reshape(1, 1, 1, -1).expand(c, 1, 1, -1)
-    x = F.conv2d(x, kh, padding=(r, 0), groups=c)
-    return F.conv2d(x, kw, padding=(0, r), groups=c)
+def banded(kernel: Tensor, n: int) -> Tensor:
+    """(n, n) ``T[i, j] = kernel[j − i + r]`` for ``|j − i| <= r``: a 1-D convolution with zero padding."""
+    r = (kernel.numel() - 1) // 2
+    offset = torch.arange(n)[None, :] - torch.arange(n)[:, None] + r  # j - i + r
+    inside = (offset >= 0) & (offset <= 2 * r)
+    return torch.where(inside, kernel[offset.clamp(0, 2 * r)], torch.zeros((), dtype=kernel.dtype))
+
+
+@lru_cache(maxsize=64)
+def _gaussian_band(sigma: float, radius: int | None, n: int) -> Tensor:
+    return banded(gaussian_kernel1d(sigma, radius), n)
 
 
 def masked_blur(x: Tensor, mask: Tensor | None, sigma: float, radius: int | None = None) -> Tensor:
     """``G_σ(x · m) / G_σ(m)`` per channel: a Gaussian mean over the covered pixels of each window.
 
     ``x`` (C, H, W) or (B, C, H, W); ``mask`` (H, W) bool/float or None (every pixel covered).
-    ``σ = 0`` returns ``x`` (0 where uncovered).
+    ``σ = 0`` returns ``x`` (0 where uncovered). The separable convolution is two matrix products
+    with banded matrices, ``T_H @ x @ T_Wᵀ`` (exact; on a CPU much faster than a depthwise conv).
     """
-    squeeze = x.ndim == 3
-    xb = x[None] if squeeze else x
-    m = torch.ones(xb.shape[-2:], dtype=xb.dtype, device=xb.device) if mask is None else mask.to(xb.dtype)
-    m = m.expand(xb.shape[0], 1, *m.shape[-2:])
-    kernel = gaussian_kernel1d(sigma, radius)
-    num = _separable(xb * m, kernel)
-    den = _separable(m.contiguous(), kernel)
-    out = torch.where(den > 1e-12, num / den.clamp_min(1e-12), torch.zeros_like(num))
-    return out[0] if squeeze else out
+    h, w = x.shape[-2:]
+    th = _gaussian_band(float(sigma), radius, h).to(dtype=x.dtype, device=x.device)
+    tw = _gaussian_band(float(sigma), radius, w).to(dtype=x.dtype, device=x.device)
+    if mask is None:
+        num = th @ x @ tw.T
+        den = th.sum(dim=1)[:, None] * tw.sum(dim=1)[None, :]  # G(1): the window's in-image weight
+    else:
+        m = mask.to(x.dtype)
+        num = th @ (x * m) @ tw.T
+        den = th @ m @ tw.T
+    return torch.where(den > 1e-12, num / den.clamp_min(1e-12), torch.zeros_like(num))
 
 
 def normalize_colours(image: Tensor, mask: Tensor | None = None, eps: float = 1e-6) -> Tensor:
