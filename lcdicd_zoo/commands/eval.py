@@ -24,7 +24,7 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import LoadReport, load_from_config
 from lcdicd_zoo.detector import ChangeDetector
-from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.evaluation.engine import (
     EvalSettings,
     MethodResult,
@@ -100,6 +100,8 @@ def build_method(cfg: DictConfig, name: str) -> ChangeDetector:
     try:
         detector = instantiate(cfg.method[name])
     except InstantiationException as exc:
+        if isinstance(exc.__cause__, UserError):  # a constructor's own message, without Hydra's wrapping
+            raise exc.__cause__ from None
         raise ConfigError(f"method.{name}: cannot be built: {one_line(exc)}") from None
     if not isinstance(detector, ChangeDetector):
         raise ConfigError(f"method.{name}._target_ built a {type(detector).__name__}, not a ChangeDetector")

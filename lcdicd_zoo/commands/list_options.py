@@ -24,6 +24,8 @@ GROUPS = (
     "feature",
     "fusion",
     "pooling",
+    "retrieval",
+    "registration",
     "data",
     "trainer",
     "experiment",

@@ -17,7 +17,7 @@ from collections import defaultdict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -74,6 +74,9 @@ class MethodResult:
     locs: LocStore
     hypotheses: dict[int, list[int]] = field(default_factory=dict)
     field_metrics: FieldMetrics | None = None
+    diagnostics: dict[str, Any] = field(
+        default_factory=dict
+    )  # the detector's own counts (ChangeDetector.diagnostics)
 
 
 def select_queries(bench: Benchmark, max_queries: int | None, seed: int) -> list[int]:
@@ -200,4 +203,5 @@ def evaluate_method(
         timings["predict_ms_per_query"],
         protocol_s,
     )
-    return MethodResult(name, topx, lcd, pixels, timings, locs, hypotheses, field_metrics)
+    diagnostics = dict(detector.diagnostics())
+    return MethodResult(name, topx, lcd, pixels, timings, locs, hypotheses, field_metrics, diagnostics)

@@ -106,6 +106,7 @@ def build_metrics(
                 "pixels": r.pixels.summary() if r.pixels else None,
                 "timings": r.timings,
                 "field": r.field_metrics.summary() if r.field_metrics else None,
+                **({"diagnostics": r.diagnostics} if r.diagnostics else {}),
             }
             for r in results
         },

@@ -11,6 +11,7 @@ on every load and built by one process at a time (:func:`lcdicd_zoo.store.obtain
 from __future__ import annotations
 
 import logging
+import time
 from collections import defaultdict
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -19,6 +20,7 @@ import torch
 from tqdm.auto import tqdm
 
 from lcdicd_zoo.configs import fingerprint
+from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
@@ -138,3 +140,42 @@ def map_database(
         raise UserError(f"{entry / FEATURES}: holds other map images than this benchmark's")
     log.info("lcdicd: map features from cache %s", entry)
     return db, True
+
+
+def prepare_map_index(
+    bench: Benchmark,
+    proposal: Proposal,
+    extractor: FeatureExtractor,
+    context: RunContext,
+    *,
+    use_cache: bool = True,
+    batch_images: int = 16,
+    progress: bool = True,
+    owner: str = "lcdicd",
+) -> tuple[FeatureDatabase, bool]:
+    """Prepare ``extractor`` (find or train its weights) and load or encode the map's features onto the
+    run's device: (database, whether it came from the cache). ``owner`` names the caller in the log."""
+    extractor.prepare(bench, context)
+    extractor.to(context.device)
+    t0 = time.perf_counter()
+    database, from_cache = map_database(
+        bench,
+        proposal,
+        extractor,
+        cache_dir=context.cache_dir,
+        use_cache=use_cache,
+        batch_images=batch_images,
+        device=context.device,
+        progress=progress,
+        on_mismatch=context.on_mismatch,
+    )
+    log.info(
+        "%s: map of %d images x %d parts x %d-d features (%s, %.1f s)",
+        owner,
+        database.num_images,
+        database.num_parts,
+        database.feats.shape[-1],
+        "cache" if from_cache else "encoded",
+        time.perf_counter() - t0,
+    )
+    return FeatureDatabase(database.ids, database.feats.to(context.device)), from_cache
