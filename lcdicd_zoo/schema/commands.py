@@ -144,7 +144,6 @@ class ZooKeys:
     root: str
     cards: list[str] | None
     overrides: list[str]
-    index_only: bool
 
 
 @dataclass

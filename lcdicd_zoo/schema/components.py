@@ -153,6 +153,7 @@ class GenericAEFeature:
     _target_: str
     model: Any
     normalize: bool
+    map_layers: Annotated[list[PositiveInt], Len(1)] = (2,)  # feature_map: encoder stages of the dense map
 
 
 @dataclass
