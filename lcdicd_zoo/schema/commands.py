@@ -27,6 +27,18 @@ Threshold = Annotated[float, Min(0, open=True), Max(1)]
 
 
 @dataclass
+class FieldKeys:
+    """``eval.field.*``: the change-detection field's metrics (thresholds are fractions of the LoC range)."""
+
+    enabled: bool
+    tau: Annotated[float, Min(0), Max(1)]
+    box_tau: Annotated[float, Min(0), Max(1)]
+    num_bins: Annotated[int, Min(2)]
+    fpr_limit: Annotated[float, Min(0, open=True), Max(1)]
+    iou_threshold: Annotated[float, Min(0, open=True), Max(1)]
+
+
+@dataclass
 class EvalProtocol:
     """``eval.*`` in ``conf/eval.yaml`` (README, "Evaluation")."""
 
@@ -40,6 +52,7 @@ class EvalProtocol:
     recall_at: Annotated[list[PositiveInt], Len(1)]
     max_queries: PositiveInt | None
     pixel_metrics: bool
+    field: FieldKeys
     save_loc: bool
     n_overlays: NonNegativeInt
     loc_memory_mb: Annotated[float, Min(0)]
@@ -65,6 +78,9 @@ class EvalConfig(Common):
     feature: Component
     fusion: Component
     pooling: Component
+    retrieval: Component  # the reference-based baselines' retrieval step (retrieval/)
+    registration: Component  # aligned_diff's registration (registration/)
+    backbone: Component  # feature_diff / patch_knn: the dense feature map (a feature/ option)
     method: dict
     methods: Annotated[list[str], Len(1), Custom(_methods)]
     eval: EvalProtocol
