@@ -13,6 +13,7 @@ defaults:
   - feature: generic_ae      # feature/ (generic_ae, thumbnail)
   - fusion: harmonic         # fusion/ (harmonic, arithmetic)
   - pooling: min             # pooling/ (min, mean)
+  - index: dense             # index/ (dense: today's cdist matrix; exact: GEMM, same results; faiss_*: approximate)
   - method@method.lcdicd: lcdicd
   - method@method.random: random   # every method that `methods` may name is configured under method.<name>
   - method@method.oracle: oracle

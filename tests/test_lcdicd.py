@@ -52,7 +52,7 @@ def test_config_composes_the_detector(tmp_path: Path) -> None:
         and type(det.feature).__name__ == "ThumbnailFeature"
     )
     assert type(det.fusion).__name__ == "ArithmeticFusion" and type(det.pooling).__name__ == "MeanPooling"
-    assert det.search["w_opr"] == 0.05
+    assert det.weights.w_opr == 0.05 and type(det.index).__name__ == "DenseIndex"
 
 
 def test_batched_encoding_equals_one_by_one(tiny_benchmark) -> None:

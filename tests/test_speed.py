@@ -97,6 +97,7 @@ def test_timed_stages_are_the_detectors_search(distance: str, rank_method: str) 
             distance=distance, rank_method=rank_method, progress=False,
         )  # fmt: skip
         det.database = db
+        det.index.build(db)
         record = ImageRecord(100 + i, f"q/{i}.png", 32, 24, "WI", None, "query")
         pred = det.predict(Query(record, torch.zeros(3, 24, 32), db.ids, None))
         assert torch.equal(pred.hypothesis_ids, db.ids[rows]) and torch.equal(pred.loc, loc.float())

@@ -1,5 +1,5 @@
 # The paper's method: LCD (NBNN over bags of OPR features) reused as ICD (per-part ranks, fused, pooled).
-# Components are config groups: proposal=grid5|full feature=generic_ae|thumbnail fusion=harmonic|arithmetic pooling=min|mean
+# Components are config groups: index=dense|exact|faiss_* proposal=grid5|full feature=generic_ae|thumbnail fusion=harmonic|arithmetic pooling=min|mean
 _target_: lcdicd_zoo.models.lcdicd.detector.LCDICDDetector
 proposal: ${proposal}        # OPRs of an image (conf/proposal/)
 feature: ${feature}          # crops -> vectors (conf/feature/)
@@ -9,8 +9,7 @@ n_hypotheses: ${eval.n_hypotheses}  # Y (paper: 10); in eval.setting=gt_viewpoin
 w_full: 1.0                  # NBNN weight of the full-image part
 w_opr: 0.05                  # NBNN weight of each other part (paper: 1/20 of the full image's)
 squared: false               # NBNN on squared L2 (Boiman et al.) instead of the paper's plain L2
-distance: exact              # exact (torch.cdist, exact ties) | mm (one matmul, faster, rounding error)
-rank_method: count           # count | sort: two exact ways to count strictly closer entries
+index: ${index}              # how the map is searched (conf/index/: dense, exact, faiss_flat, faiss_ivf, faiss_ivfpq, faiss_hnsw)
 batch_images: 16             # map images encoded per forward pass (all their crops at once)
 cache_features: true         # cache the map's features on disk under cache_dir (keyed by benchmark, feature and proposal)
 progress: ${eval.progress}   # progress bar while encoding the map

@@ -62,6 +62,15 @@ def nbnn_scores(dist: Tensor, w_full: float = 1.0, w_opr: float = 1.0 / 20) -> T
     image, every query part is matched to its nearest part of image ``m``.
     """
     nearest = dist.amin(dim=2)  # (n_q, M): each query part's nearest-neighbour distance in each image
+    return nbnn_from_nearest(nearest, w_full, w_opr)
+
+
+def nbnn_from_nearest(nearest: Tensor, w_full: float = 1.0, w_opr: float = 1.0 / 20) -> Tensor:
+    """``(n_q, M)`` nearest-part distances -> ``(M,)`` NBNN scores (the sum of :func:`nbnn_scores`).
+
+    The float sum's rounding depends on ``M`` (the reduction kernel), so a backend that must reproduce
+    :func:`nbnn_scores` bit for bit calls this on a tensor of the same width.
+    """
     return w_full * nearest[0] + w_opr * nearest[1:].sum(dim=0)
 
 

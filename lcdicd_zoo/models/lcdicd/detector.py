@@ -2,8 +2,9 @@
 
 Per query, one distance matrix between its OPR features and the database's serves both the LCD
 search (NBNN scores, top-Y hypotheses) and ICD (each part's rank of each hypothesis's best part,
-fused pixel-wise in box space and pooled over hypotheses): :func:`lcdicd_zoo.retrieval.lcd_search` then
-:func:`lcdicd_zoo.retrieval.icd_ranks`. Timed stages per query: ``features`` (proposals + crops +
+fused pixel-wise in box space and pooled over hypotheses): the map index's ``lcd`` then ``ranks``
+(``index=dense``, the default: :func:`lcdicd_zoo.retrieval.lcd_search` then
+:func:`lcdicd_zoo.retrieval.icd_ranks`; docs/architecture.md §6.8 for the others). Timed stages per query: ``features`` (proposals + crops +
 extractor), ``lcd`` (distances + NBNN + top-Y), ``icd`` (ranks + fusion + pooling).
 """
 
@@ -18,7 +19,8 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, map_database
-from lcdicd_zoo.retrieval.database import FeatureDatabase, icd_ranks, lcd_search
+from lcdicd_zoo.retrieval.database import FeatureDatabase
+from lcdicd_zoo.retrieval.index import DenseIndex, MapIndex, NBNNWeights
 
 log = logging.getLogger(__name__)
 
@@ -43,18 +45,15 @@ class LCDICDDetector(ChangeDetector):
         batch_images: int = 16,
         cache_features: bool = True,
         progress: bool = True,
+        index: MapIndex | None = None,
     ) -> None:
         if n_hypotheses < 1:
             raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")
         self.proposal, self.feature, self.fusion, self.pooling = proposal, feature, fusion, pooling
         self.n_hypotheses = int(n_hypotheses)
-        self.search = {
-            "w_full": float(w_full),
-            "w_opr": float(w_opr),
-            "squared": bool(squared),
-            "distance": distance,
-        }
-        self.rank_method = rank_method
+        self.weights = NBNNWeights(float(w_full), float(w_opr), bool(squared))
+        # index=dense (the default) is the one cdist matrix per query with these two knobs
+        self.index = DenseIndex(distance, rank_method) if index is None else index
         self.batch_images, self.cache_features = int(batch_images), bool(cache_features)
         self.progress = progress
         self.database: FeatureDatabase | None = None
@@ -83,6 +82,7 @@ class LCDICDDetector(ChangeDetector):
             time.perf_counter() - t0,
         )
         self.database = FeatureDatabase(database.ids, database.feats.to(context.device))
+        self.index.build(self.database)
 
     def predict(self, query: Query) -> Prediction:
         if self.database is None:
@@ -93,14 +93,15 @@ class LCDICDDetector(ChangeDetector):
         boxes = self.proposal(w, h).to(dev)  # one set of OPRs for the crops and for the fusion
         feats = encode_batch(query.image[None].to(dev), self.proposal, self.feature, boxes)[0]
         t1 = time.perf_counter()
-        db = self.database.subset(query.database_ids.to(dev))
         gt = (
             None if query.gt_reference_id is None else [int(query.gt_reference_id)]
         )  # GT viewpoint: the single hypothesis
-        found = lcd_search(feats, db, self.n_hypotheses, hypothesis_ids=gt, **self.search)
+        found = self.index.lcd(
+            feats, self.n_hypotheses, self.weights, allowed_ids=query.database_ids.to(dev), hypothesis_ids=gt
+        )
         t2 = time.perf_counter()
-        ranks = icd_ranks(found, self.rank_method)  # reuses LCD's distances
-        loc = self.pooling(self.fusion(boxes, ranks, h, w, worst_rank=db.num_entries))
+        ranks = self.index.ranks(found)  # reuses LCD's distances (or kNN lists)
+        loc = self.pooling(self.fusion(boxes, ranks, h, w, worst_rank=found.num_entries))
         t3 = time.perf_counter()
         return Prediction(
             loc=loc.float().cpu(),

@@ -1,0 +1,194 @@
+"""``index=faiss_*``: approximate (or, ``flat``, brute-force) kNN over the map's part features with
+faiss (docs/architecture.md §6.8). faiss is an optional dependency (``pip install -e ".[faiss]"``).
+
+Per query, each part's ``depth`` nearest entries (one ``search`` call for all parts, restricted to the
+query's database with an ``IDSelectorBitmap``):
+
+- LCD: the map images met in any part's list are the candidates; they are rescored with the exact
+  NBNN distance (cdist on their stored features) and the ``Y`` best kept. The approximation is only in
+  which images become candidates: an image none of whose parts is in any list is missed.
+- ICD: part ``j``'s rank of hypothesis ``h`` is ``1 + #(listed entries closer than h's best part)``,
+  threshold and listed distances exact (cdist, recomputed for the listed entries). With ``flat`` this
+  is the exact rank whenever it is ``<= depth`` and ``depth + 1`` (a lower bound) otherwise, so
+  ``|1/r_reported - 1/r| <= 1/(depth + 1)``. IVF and HNSW may miss closer entries, so their ranks can
+  only be lower still; IVF-PQ chooses its lists by PQ-approximate distances.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+from torch import Tensor
+
+from lcdicd_zoo.retrieval.database import FeatureDatabase
+from lcdicd_zoo.retrieval.index.base import Found, MapIndex, NBNNWeights
+from lcdicd_zoo.retrieval.nbnn import nbnn_scores, top_hypotheses
+
+KINDS = ("flat", "ivf", "ivfpq", "hnsw")
+
+
+def _faiss() -> Any:
+    try:
+        import faiss
+    except ImportError as err:  # pragma: no cover - depends on the install
+        raise ImportError('the faiss index backends need faiss-cpu: pip install -e ".[faiss]"') from err
+    return faiss
+
+
+@dataclass
+class _State:
+    dist: Tensor  # (n_q, depth) exact distances of the listed entries (squared if asked), +inf: none
+    t: Tensor  # (n_q, Y) exact best-part distance of each hypothesis
+
+
+class FaissIndex(MapIndex):
+    """``kind``: flat (IndexFlatL2), ivf (IndexIVFFlat), ivfpq (IndexIVFPQ), hnsw (IndexHNSWFlat)."""
+
+    def __init__(
+        self,
+        kind: str = "flat",
+        depth: int = 100,
+        nlist: int = 1024,
+        nprobe: int = 16,
+        pq_m: int = 32,
+        pq_bits: int = 8,
+        hnsw_m: int = 32,
+        ef_construction: int = 80,
+        ef_search: int = 128,
+        threads: int = 0,
+    ) -> None:
+        super().__init__()
+        if kind not in KINDS:
+            raise ValueError(f"unknown faiss index kind {kind!r}; choose from {KINDS}")
+        if depth < 1:
+            raise ValueError(f"depth must be >= 1, got {depth}")
+        self.kind, self.depth, self.nlist, self.nprobe = kind, int(depth), int(nlist), int(nprobe)
+        self.pq_m, self.pq_bits, self.hnsw_m = int(pq_m), int(pq_bits), int(hnsw_m)
+        self.ef_construction, self.ef_search, self.threads = (
+            int(ef_construction),
+            int(ef_search),
+            int(threads),
+        )
+        self.index: Any = None
+        self._pending: list[np.ndarray] = []  # IVF: entries added before training (trained at first search)
+
+    def _new_index(self, dim: int) -> Any:
+        faiss = _faiss()
+        if self.kind == "flat":
+            return faiss.IndexFlatL2(dim)
+        if self.kind == "hnsw":
+            index = faiss.IndexHNSWFlat(dim, self.hnsw_m)
+            index.hnsw.efConstruction = self.ef_construction
+            return index
+        quantizer = faiss.IndexFlatL2(dim)
+        if self.kind == "ivf":
+            return faiss.IndexIVFFlat(quantizer, dim, self.nlist)
+        return faiss.IndexIVFPQ(quantizer, dim, self.nlist, self.pq_m, self.pq_bits)
+
+    def _added(self, database: FeatureDatabase) -> None:
+        if database.valid is not None:
+            raise ValueError("the faiss backends need unpadded databases (valid=None)")
+        if self.num_images == database.num_images:  # build(): a fresh index
+            self.index, self._pending = self._new_index(database.feats.shape[2]), []
+        self._set_threads()
+        entries = database.feats.reshape(-1, database.feats.shape[2]).detach().cpu().numpy()
+        entries = np.ascontiguousarray(entries, dtype=np.float32)
+        if self.index.is_trained:
+            self.index.add(entries)
+        else:
+            self._pending.append(entries)
+
+    def _set_threads(self) -> None:
+        _faiss().omp_set_num_threads(self.threads or torch.get_num_threads())
+
+    def _train(self) -> None:
+        """IVF: train the coarse quantizer (and PQ) on every entry added so far, then add them."""
+        data = np.concatenate(self._pending)
+        if data.shape[0] < self.nlist:
+            raise ValueError(
+                f"faiss {self.kind}: {data.shape[0]} entries cannot train nlist={self.nlist} lists"
+            )
+        self.index.train(data)
+        self.index.add(data)
+        self._pending = []
+
+    def _params(self, allowed: Tensor | None) -> Any:
+        faiss = _faiss()
+        kwargs: dict[str, Any] = {}
+        if allowed is not None:
+            bits = np.packbits(allowed.cpu().numpy(), bitorder="little")
+            kwargs["sel"] = faiss.IDSelectorBitmap(allowed.numel(), faiss.swig_ptr(bits))
+            self._keep = bits  # the selector reads this buffer during the search
+        if self.kind in ("ivf", "ivfpq"):
+            return faiss.SearchParametersIVF(nprobe=self.nprobe, **kwargs)
+        if self.kind == "hnsw":
+            return faiss.SearchParametersHNSW(efSearch=max(self.ef_search, self.depth), **kwargs)
+        return faiss.SearchParameters(**kwargs) if kwargs else None
+
+    def lcd(
+        self,
+        query_feats: Tensor,
+        n_hypotheses: int,
+        weights: NBNNWeights,
+        *,
+        allowed_ids: Tensor | None = None,
+        hypothesis_ids: Tensor | list[int] | None = None,
+    ) -> Found:
+        db = self._require()
+        if n_hypotheses < 1:
+            raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")
+        self._set_threads()
+        if not self.index.is_trained:
+            self._train()
+        n = db.num_parts
+        rows_ok = None
+        if allowed_ids is not None:
+            rows_ok = torch.zeros(db.num_images, dtype=torch.bool)
+            rows_ok[db.rows_of(allowed_ids.to(db.ids.device)).cpu()] = True
+        entries_ok = None if rows_ok is None else rows_ok.repeat_interleave(n)
+        q = np.ascontiguousarray(query_feats.detach().cpu().numpy(), dtype=np.float32)
+        dist, labels = self.index.search(q, self.depth, params=self._params(entries_ok))
+        labels_t = torch.from_numpy(labels)
+        dev = db.feats.device
+        dist_t = self._listed(query_feats, db, labels_t.to(dev), weights.squared)
+        if hypothesis_ids is None:
+            cand = torch.unique(labels_t[labels_t >= 0] // n).to(dev)  # ascending map rows
+            exact = self._exact(query_feats, db, cand, weights.squared)
+            order, scores = top_hypotheses(nbnn_scores(exact, weights.w_full, weights.w_opr), n_hypotheses)
+            hyp_rows, t = cand[order], exact[:, order].amin(dim=2)
+        else:
+            hyp_rows = db.rows_of(hypothesis_ids)
+            exact = self._exact(query_feats, db, hyp_rows, weights.squared)
+            scores, t = nbnn_scores(exact, weights.w_full, weights.w_opr), exact.amin(dim=2)
+        searched = db.num_images if rows_ok is None else int(rows_ok.sum())
+        return Found(db.ids[hyp_rows], scores, searched * n, _State(dist_t, t.cpu()))
+
+    @staticmethod
+    def _listed(query: Tensor, db: FeatureDatabase, labels: Tensor, squared: bool) -> Tensor:
+        """(n_q, depth) exact (cdist) distances of each part's listed entries, +inf where none."""
+        flat = db.feats.reshape(-1, db.feats.shape[2])
+        ok = labels.clamp_min(0)
+        d = torch.stack(
+            [
+                torch.cdist(query[j : j + 1], flat[ok[j]], compute_mode="donot_use_mm_for_euclid_dist")[0]
+                for j in range(query.shape[0])
+            ]
+        )
+        d = d.square() if squared else d
+        return d.masked_fill(labels < 0, float("inf")).cpu()
+
+    @staticmethod
+    def _exact(query: Tensor, db: FeatureDatabase, rows: Tensor, squared: bool) -> Tensor:
+        d = torch.cdist(
+            query, db.feats[rows].reshape(-1, db.feats.shape[2]), compute_mode="donot_use_mm_for_euclid_dist"
+        )
+        d = d.square() if squared else d
+        return d.reshape(query.shape[0], rows.numel(), -1)
+
+    def ranks(self, found: Found) -> Tensor:
+        st: _State = found.state
+        closer = (st.dist[:, None, :] < st.t[:, :, None]).sum(dim=2)  # (n_q, Y), at most depth
+        return (closer + 1).T.contiguous().to(found.hypothesis_ids.device)
