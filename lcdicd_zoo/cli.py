@@ -13,9 +13,11 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
+from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.errors import UserError
+
+__all__ = ["config_dir", "main", "run_command", "usage"]
 
 COMMAND_ENV = "LCDICD_ZOO_COMMAND"
 
@@ -69,15 +71,6 @@ COMMANDS: dict[str, Command] = {
         ),
     )
 }
-
-
-def config_dir() -> Path:
-    """The Hydra config directory: ``lcdicd_zoo/conf`` in a wheel, top-level ``conf/`` in a checkout."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "conf", here.parent / "conf"):
-        if (candidate / "benchmark.yaml").is_file():
-            return candidate
-    raise RuntimeError(f"lcdicd_zoo: no config directory found next to {here} (broken install?)")
 
 
 def usage() -> str:

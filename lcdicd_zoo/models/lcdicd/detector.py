@@ -4,8 +4,9 @@ Per query, one distance matrix between its OPR features and the database's serve
 search (NBNN scores, top-Y hypotheses) and ICD (each part's rank of each hypothesis's best part,
 fused pixel-wise in box space and pooled over hypotheses): the map index's ``lcd`` then ``ranks``
 (``index=dense``, the default: :func:`lcdicd_zoo.retrieval.lcd_search` then
-:func:`lcdicd_zoo.retrieval.icd_ranks`; docs/architecture.md §6.8 for the others). Timed stages per query: ``features`` (proposals + crops +
-extractor), ``lcd`` (distances + NBNN + top-Y), ``icd`` (ranks + fusion + pooling).
+:func:`lcdicd_zoo.retrieval.icd_ranks`; docs/architecture.md §6.8 for the others). Timed stages per
+query: ``features`` (proposals + crops + extractor), ``lcd`` (distances + NBNN + top-Y), ``icd``
+(ranks + fusion + pooling).
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from __future__ import annotations
 import logging
 import time
 from typing import Any
+
+import torch
 
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
@@ -85,19 +88,46 @@ class LCDICDDetector(ChangeDetector):
         self.index.build(self.database)
 
     def predict(self, query: Query) -> Prediction:
-        if self.database is None:
-            raise RuntimeError("prepare() first")
-        dev = self.database.feats.device
-        h, w = query.image.shape[-2:]
-        t0 = time.perf_counter()
+        gt = None if query.gt_reference_id is None else [int(query.gt_reference_id)]  # GT viewpoint
+        return self.locate(query.image, allowed_ids=query.database_ids, hypothesis_ids=gt)
+
+    def encode(self, image: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """A (3, H, W) image in [0, 1] -> its (n, 4) OPR boxes and (n, D) part features."""
+        dev = self.index_device
+        h, w = image.shape[-2:]
         boxes = self.proposal(w, h).to(dev)  # one set of OPRs for the crops and for the fusion
-        feats = encode_batch(query.image[None].to(dev), self.proposal, self.feature, boxes)[0]
+        return boxes, encode_batch(image[None].to(dev), self.proposal, self.feature, boxes)[0]
+
+    @property
+    def index_device(self) -> torch.device:
+        """Where the map's features live (queries are encoded there); the CPU for an empty map."""
+        db = self.index.database
+        return db.feats.device if db is not None else torch.device("cpu")
+
+    def locate(
+        self,
+        image: torch.Tensor,
+        *,
+        allowed_ids: torch.Tensor | None = None,
+        hypothesis_ids: list[int] | None = None,
+        n_hypotheses: int | None = None,
+    ) -> Prediction:
+        """LCD + ICD of one (3, H, W) image against the map index (``allowed_ids``: only those images;
+        ``hypothesis_ids``: score these instead of searching); the one path of :meth:`predict` and of
+        the online map (:mod:`lcdicd_zoo.online`)."""
+        if self.index.database is None:
+            raise RuntimeError("prepare() first")
+        h, w = image.shape[-2:]
+        t0 = time.perf_counter()
+        boxes, feats = self.encode(image)
         t1 = time.perf_counter()
-        gt = (
-            None if query.gt_reference_id is None else [int(query.gt_reference_id)]
-        )  # GT viewpoint: the single hypothesis
+        allowed = None if allowed_ids is None else allowed_ids.to(feats.device)
         found = self.index.lcd(
-            feats, self.n_hypotheses, self.weights, allowed_ids=query.database_ids.to(dev), hypothesis_ids=gt
+            feats,
+            n_hypotheses or self.n_hypotheses,
+            self.weights,
+            allowed_ids=allowed,
+            hypothesis_ids=hypothesis_ids,
         )
         t2 = time.perf_counter()
         ranks = self.index.ranks(found)  # reuses LCD's distances (or kNN lists)

@@ -41,7 +41,26 @@ class MapIndex(ABC):
     """
 
     def __init__(self) -> None:
-        self.database: FeatureDatabase | None = None
+        self._ids: Tensor | None = None  # (capacity,) buffers, doubled when full: add() is amortised O(1)
+        self._feats: Tensor | None = None  # (capacity, n, D)
+        self._size = 0
+        self._valid: Tensor | None = None
+        self._view: FeatureDatabase | None = None
+
+    @property
+    def database(self) -> FeatureDatabase | None:
+        """The map as a :class:`FeatureDatabase` (views of the buffers), or None when empty."""
+        if self._view is None and self._size:
+            self._view = FeatureDatabase(self._ids[: self._size], self._feats[: self._size], self._valid)
+        return self._view
+
+    @database.setter
+    def database(self, database: FeatureDatabase | None) -> None:
+        self._ids = self._feats = self._valid = self._view = None
+        self._size = 0
+        if database is not None:
+            self._ids, self._feats, self._valid = database.ids, database.feats, database.valid
+            self._size, self._view = database.num_images, database
 
     def build(self, database: FeatureDatabase) -> None:
         """Replace the map by ``database``."""
@@ -50,16 +69,21 @@ class MapIndex(ABC):
 
     def add(self, database: FeatureDatabase) -> None:
         """Append ``database``'s images (ids new to the map) to the map."""
-        if self.database is None:
+        if self._size == 0:
             self.database = database
         else:
-            old = self.database
-            if old.valid is not None or database.valid is not None:
+            if self._valid is not None or database.valid is not None:
                 raise ValueError("padded databases (valid masks) cannot be appended to")
-            self.database = FeatureDatabase(
-                torch.cat([old.ids, database.ids.to(old.ids.device)]),
-                torch.cat([old.feats, database.feats.to(old.feats.device)]),
-            )
+            need = self._size + database.num_images
+            if need > self._ids.shape[0]:  # grow the buffers geometrically
+                cap = max(need, 2 * self._ids.shape[0])
+                ids = self._ids.new_empty(cap)
+                feats = self._feats.new_empty((cap, *self._feats.shape[1:]))
+                ids[: self._size], feats[: self._size] = self._ids[: self._size], self._feats[: self._size]
+                self._ids, self._feats = ids, feats
+            self._ids[self._size : need] = database.ids.to(self._ids.device)
+            self._feats[self._size : need] = database.feats.to(self._feats.device)
+            self._size, self._view = need, None  # the next view checks the ids are unique
         self._added(database)
 
     def _added(self, database: FeatureDatabase) -> None:  # noqa: B027 - optional hook

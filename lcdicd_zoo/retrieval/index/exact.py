@@ -63,11 +63,15 @@ class ExactIndex(MapIndex):
 
     def _added(self, database: FeatureDatabase) -> None:
         norms = database.feats.square().sum(dim=2)
-        self._norms = (
-            norms
-            if self._norms is None or self.num_images == database.num_images
-            else (torch.cat([self._norms, norms.to(self._norms.device)]))
-        )
+        if self._norms is None or self.num_images == database.num_images:  # build(): fresh
+            self._norms = norms
+            return
+        old = self.num_images - database.num_images
+        if self._norms.shape[0] < self.num_images:  # grow geometrically, as the feature buffers do
+            grown = self._norms.new_empty((max(self.num_images, 2 * self._norms.shape[0]), norms.shape[1]))
+            grown[:old] = self._norms[:old]
+            self._norms = grown
+        self._norms[old : self.num_images] = norms.to(self._norms.device)
 
     def _gemm(self, query: Tensor, db: FeatureDatabase, rows: Tensor) -> Tensor:
         """(n_q, R, n) GEMM squared distances to the map rows ``rows``, chunk by chunk."""
@@ -110,7 +114,9 @@ class ExactIndex(MapIndex):
             else db.rows_of(allowed_ids.to(dev))
         )
         d2 = self._gemm(query_feats, db, rows)
-        tau = gemm_tolerance(db.feats.shape[2]) * (query_feats.square().sum(dim=1) + self._norms.max())
+        tau = gemm_tolerance(db.feats.shape[2]) * (
+            query_feats.square().sum(dim=1) + self._norms[: db.num_images].max()
+        )
         if hypothesis_ids is None:
             near, pos = self._candidates(d2, tau, n_hypotheses, weights)
             exact = self._exact(query_feats, db, rows[pos], weights.squared)
