@@ -3,6 +3,7 @@
 #   python -m lcdicd_zoo eval data=synthetic_tiny methods=[random,oracle]
 #   python -m lcdicd_zoo eval data=folder data.root=/path/to/benchmark eval.save_loc=true
 #   python -m lcdicd_zoo eval eval.mode=iou eval.db_size=all
+#   python -m lcdicd_zoo eval eval.protocol=sequential eval.db_size=all index=exact   # SLAM order, latency p50/p95/max
 defaults:
   - common                   # seed, output_dir, hydra run / sweep folders
   - data: synthetic          # which benchmark (data/: synthetic, synthetic_tiny, synthetic_paper, folder)
@@ -23,6 +24,7 @@ defaults:
 methods: [lcdicd, ae_baseline, random, oracle]  # the methods to run, in table order (method.* entries above)
 
 eval:
+  protocol: offline          # offline: per-query databases (the paper); sequential: time order, the map grows session by session (needs db_size=all)
   setting: simultaneous      # simultaneous: methods find their own hypotheses; gt_viewpoint: given the GT reference
   db_size: 100               # N: per-query candidates (the paper's database) = GT reference + N-1 seeded map images of other places; "all" = whole map
   n_hypotheses: 10           # Y: viewpoint hypotheses a retrieving method pools over (paper: 10)

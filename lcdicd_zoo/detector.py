@@ -51,6 +51,13 @@ class ChangeDetector(ABC):
     def prepare(self, bench: Benchmark, context: RunContext) -> None:  # noqa: B027 - optional hook
         """Called once before any query (index the map, load or train artefacts)."""
 
+    def grow_map(self, map_ids: list[int]) -> None:  # noqa: B027 - optional hook
+        """Sequential protocol: from now on the map holds exactly ``map_ids`` (a growing set, sorted).
+
+        A method with a map index adds the new images; one that keeps no map may ignore it (its
+        queries' ``database_ids`` still hold only these images).
+        """
+
     @abstractmethod
     def predict(self, query: Query) -> Prediction:
         """The LoC map (and hypotheses) of one query."""

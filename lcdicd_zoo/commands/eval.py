@@ -33,6 +33,7 @@ from lcdicd_zoo.evaluation.engine import (
 from lcdicd_zoo.evaluation.figures import write_figures
 from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
 from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
+from lcdicd_zoo.evaluation.sequential import sequential_plan
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
@@ -53,6 +54,7 @@ class EvalPlan:
     progress: bool
     t_start: float  # perf_counter before loading the benchmark
     t_eval: float  # perf_counter after it: card run times exclude generating the benchmark
+    map_ids: dict[int, list[int]] | None = None  # sequential protocol: the map before each query
 
 
 def settings_from(cfg: DictConfig) -> EvalSettings:
@@ -72,6 +74,18 @@ def settings_from(cfg: DictConfig) -> EvalSettings:
         loc_memory_mb=float(e.loc_memory_mb),
         seed=int(cfg.seed),
     )
+
+
+PROTOCOLS = ("offline", "sequential")
+
+
+def check_protocol(cfg: DictConfig) -> None:
+    if cfg.eval.protocol not in PROTOCOLS:
+        raise ConfigError(f"eval.protocol={cfg.eval.protocol!r}: choose from {PROTOCOLS}")
+    if cfg.eval.protocol == "sequential" and cfg.eval.db_size != "all":
+        raise ConfigError(
+            "eval.protocol=sequential searches every earlier session's map image: set eval.db_size=all"
+        )
 
 
 def method_names(cfg: DictConfig) -> list[str]:
@@ -115,6 +129,7 @@ def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name
 def build(cfg: DictConfig) -> EvalPlan:
     """Check the config and build the methods (before any slow work), then load the benchmark and
     pick the queries and their candidates."""
+    check_protocol(cfg)
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     detectors = {n: build_method(cfg, n) for n in method_names(cfg)}
@@ -124,7 +139,15 @@ def build(cfg: DictConfig) -> EvalPlan:
     bench, report = load_from_config(cfg.data, progress=bool(cfg.eval.progress))
     t_eval = time.perf_counter()
     queries = select_queries(bench, settings.max_queries, settings.seed)
-    candidates = sample_query_candidates(bench, queries, settings)
+    map_ids = None
+    if cfg.eval.protocol == "sequential":
+        seq = sequential_plan(bench, queries)
+        queries, candidates, map_ids = seq.queries, seq.candidates, seq.map_ids
+        log.info(
+            "eval: sequential protocol, %d queries without an earlier GT session left out", len(seq.skipped)
+        )
+    else:
+        candidates = sample_query_candidates(bench, queries, settings)
     log.info(
         "eval: %d queries, %d objects, database N=%s, setting %s",
         len(queries),
@@ -144,6 +167,7 @@ def build(cfg: DictConfig) -> EvalPlan:
         progress=bool(cfg.eval.progress),
         t_start=t_start,
         t_eval=t_eval,
+        map_ids=map_ids,
     )
 
 
@@ -160,6 +184,7 @@ def evaluate(plan: EvalPlan) -> list[MethodResult]:
             plan.contexts[name],
             progress=plan.progress,
             spill_dir=plan.out_dir / ".loc_spill",
+            map_ids=plan.map_ids,
         )
         for name, detector in plan.detectors.items()
     ]

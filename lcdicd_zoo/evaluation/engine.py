@@ -71,6 +71,16 @@ class MethodResult:
     hypotheses: dict[int, list[int]] = field(default_factory=dict)
 
 
+def latency_percentiles(seconds: Sequence[float]) -> dict[str, float]:
+    """Per-query latency p50 / p95 / max in ms (``numpy.percentile``, linear interpolation)."""
+    ms = 1000.0 * np.asarray(seconds, dtype=np.float64)
+    return {
+        "latency_ms/p50": float(np.percentile(ms, 50)),
+        "latency_ms/p95": float(np.percentile(ms, 95)),
+        "latency_ms/max": float(ms.max()),
+    }
+
+
 def select_queries(bench: Benchmark, max_queries: int | None, seed: int) -> list[int]:
     """All query ids (sorted), or a seeded subset of ``max_queries`` of them (sorted)."""
     ids = sorted(im.id for im in bench.by_role("query"))
@@ -113,7 +123,12 @@ def evaluate_method(
     *,
     progress: bool = True,
     spill_dir: Path | None = None,
+    map_ids: Mapping[int, list[int]] | None = None,
 ) -> MethodResult:
+    """Prepare ``detector``, predict every query in the order given, and score it.
+
+    ``map_ids`` (the sequential protocol): before query ``q`` the detector's map grows to ``map_ids[q]``.
+    """
     t0 = time.perf_counter()
     detector.prepare(bench, context)
     prepare_s = time.perf_counter() - t0
@@ -126,6 +141,7 @@ def evaluate_method(
     hypotheses: dict[int, list[int]] = {}
     stages: dict[str, float] = defaultdict(float)
     predict_s = load_s = protocol_s = 0.0
+    latencies: list[float] = []  # per query: grow_map (sequential) + predict
     for qid in tqdm(queries, desc=f"eval {name}", disable=not progress, leave=False):
         rec = bench.image(qid)
         t = time.perf_counter()
@@ -134,8 +150,11 @@ def evaluate_method(
         gt = bench.reference_of(qid)
         query = Query(rec, image, candidates[qid], gt if settings.setting == "gt_viewpoint" else None)
         t = time.perf_counter()
+        if map_ids is not None:
+            detector.grow_map(map_ids[qid])
         pred = detector.predict(query)
-        predict_s += time.perf_counter() - t
+        latencies.append(time.perf_counter() - t)
+        predict_s += latencies[-1]
         t = time.perf_counter()
         try:
             loc = as_loc_map(qid, pred.loc.detach().cpu(), (rec.height, rec.width))
@@ -171,6 +190,7 @@ def evaluate_method(
         "predict_ms_per_query": 1000.0 * predict_s / n,
         "protocol_s": protocol_s,
         **{f"stage_ms_per_query/{k}": 1000.0 * v / n for k, v in sorted(stages.items())},
+        **latency_percentiles(latencies),
     }
     log.info(
         "%s: prepare %.2f s, predict %.1f ms/query, protocol %.2f s",

@@ -84,12 +84,17 @@ def timing_table(results: Sequence[MethodResult]) -> Table:
     """Prepare, predict per query, each method's own stages per query, and (LCD + ICD) / LCD."""
     prefix = "stage_ms_per_query/"
     stages = sorted({k[len(prefix) :] for r in results for k in r.timings if k.startswith(prefix)})
-    columns = ["method", "prepare [s]", "predict [ms/query]", *[f"{s} [ms/query]" for s in stages]]
+    latency = ["latency_ms/p50", "latency_ms/p95", "latency_ms/max"]
+    columns = [
+        "method", "prepare [s]", "predict [ms/query]", *[f"{s} [ms/query]" for s in stages],
+        "p50 / p95 / max [ms]",
+    ]  # fmt: skip
     with_ratio = {"lcd", "icd"} <= set(stages)
     table = Table("Time", [*columns, *(["(LCD+ICD)/LCD"] if with_ratio else []), "protocol [s]"], digits=2)
     for r in results:
         t = r.timings
         row = [r.name, t["prepare_s"], t["predict_ms_per_query"], *[t.get(prefix + s, "-") for s in stages]]
+        row.append(" / ".join(f"{t[k]:.1f}" for k in latency) if latency[0] in t else "-")
         if with_ratio:
             lcd, icd = t.get(prefix + "lcd"), t.get(prefix + "icd")
             row.append((lcd + icd) / lcd if lcd and icd is not None else "-")

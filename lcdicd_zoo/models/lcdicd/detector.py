@@ -60,6 +60,7 @@ class LCDICDDetector(ChangeDetector):
         self.batch_images, self.cache_features = int(batch_images), bool(cache_features)
         self.progress = progress
         self.database: FeatureDatabase | None = None
+        self._grown = None
         self.map_from_cache = False
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
@@ -86,6 +87,19 @@ class LCDICDDetector(ChangeDetector):
         )
         self.database = FeatureDatabase(database.ids, database.feats.to(context.device))
         self.index.build(self.database)
+        self._grown: set[int] | None = None  # grow_map(): the ids indexed so far (None: the whole map)
+
+    def grow_map(self, map_ids: list[int]) -> None:
+        """Index only ``map_ids`` of the prepared map: new ones are ``add``-ed, in id order."""
+        if self.database is None:
+            raise RuntimeError("prepare() first")
+        have = self._grown
+        if have is None or not set(map_ids) >= have:  # the first call, or not a growing set: start over
+            self.index.database, have = None, set()
+        new = [i for i in map_ids if i not in have]
+        if new:
+            self.index.add(self.database.subset(new))
+        self._grown = have | set(new)
 
     def predict(self, query: Query) -> Prediction:
         gt = None if query.gt_reference_id is None else [int(query.gt_reference_id)]  # GT viewpoint
