@@ -31,6 +31,9 @@ def test_measure_gives_one_row_per_cell_with_every_stage() -> None:
     seen: list[speed.SpeedRow] = []
     rows = speed.measure(TINY, on_row=seen.append)
     assert rows == seen and [(r.dim, r.size) for r in rows] == [(8, 5), (8, 20), (16, 5), (16, 20)]
+    assert {r.index for r in rows} == {"dense"} and all(
+        r.recall is None and r.entries == 6 * r.size for r in rows
+    )
     assert speed.STAGES == ("lcd", "ranks", "fusion", "icd")
     for r in rows:
         times = [getattr(r, s) for s in speed.STAGES]
@@ -38,8 +41,8 @@ def test_measure_gives_one_row_per_cell_with_every_stage() -> None:
         assert r.ratio == pytest.approx((r.lcd + r.icd) / r.lcd) and r.ratio > 1
     assert torch.get_num_threads() == threads  # speed.threads is undone afterwards
     table = speed.format_table(TINY, rows).splitlines()
-    assert "Y = 3, query 32x24" in table[0] and table[1].startswith("| D | M | LCD ms | ICD ms")
-    assert [line.split(" | ")[1] for line in table[3:]] == ["5", "20", "5", "20"]
+    assert "Y = 3, query 32x24" in table[0] and table[1].startswith("| index | D | M | entries | build s")
+    assert [line.split(" | ")[2] for line in table[3:]] == ["5", "20", "5", "20"]
 
 
 def test_measure_times_the_stage_functions(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -85,12 +88,13 @@ def test_timed_stages_are_the_detectors_search(distance: str, rank_method: str) 
     boxes = speed.query_boxes(settings)
     assert torch.equal(boxes, Grid5Proposals()(32, 24))
     for i, q in enumerate(queries):
-        found = speed.lcd_stage(q, db, settings)
-        rows = found.rows
-        ranks = speed.rank_stage(found, settings)
-        loc = speed.loc_stage(boxes, ranks, db.num_entries, settings)
+        index = speed.default_indexes(settings)["dense"]()
+        index.build(db)
+        found = speed.lcd_stage(q, index, settings)
+        ranks = speed.rank_stage(found, index, settings)
+        loc = speed.loc_stage(boxes, ranks, found.num_entries, settings)
         ref = lcd_icd_scores(q, db, n_hypotheses=3, rank_method=rank_method, distance=distance)
-        assert torch.equal(db.ids[rows], ref.hypothesis_ids) and torch.equal(ranks, ref.ranks)
+        assert torch.equal(found.hypothesis_ids, ref.hypothesis_ids) and torch.equal(ranks, ref.ranks)
 
         det = LCDICDDetector(
             Grid5Proposals(), _GivenFeatures(q), HarmonicFusion(), MinPooling(), n_hypotheses=3,
@@ -100,7 +104,24 @@ def test_timed_stages_are_the_detectors_search(distance: str, rank_method: str) 
         det.index.build(db)
         record = ImageRecord(100 + i, f"q/{i}.png", 32, 24, "WI", None, "query")
         pred = det.predict(Query(record, torch.zeros(3, 24, 32), db.ids, None))
-        assert torch.equal(pred.hypothesis_ids, db.ids[rows]) and torch.equal(pred.loc, loc.float())
+        assert torch.equal(pred.hypothesis_ids, found.hypothesis_ids) and torch.equal(pred.loc, loc.float())
+
+
+def test_every_index_in_one_run_with_recall_against_exact() -> None:
+    settings = SpeedSettings(dims=(8,), sizes=(60,), hypotheses=3, width=32, height=24, repeats=2, views=5)
+    pytest.importorskip("faiss", reason="faiss-cpu not installed")
+    from lcdicd_zoo.retrieval.index import ExactIndex, FaissIndex
+
+    indexes = {
+        "exact": ExactIndex,
+        "faiss_flat": lambda: FaissIndex("flat", depth=360),  # the whole map listed: exact hypotheses
+        "faiss_hnsw": lambda: FaissIndex("hnsw", depth=20),
+    }
+    rows = speed.measure(settings, indexes=indexes)
+    assert [r.index for r in rows] == list(indexes)
+    assert rows[0].recall is None and rows[1].recall == 1.0 and 0 <= rows[2].recall <= 1
+    assert all(r.build_s >= 0 and r.memory_mb > 0 for r in rows)
+    assert rows[1].memory_mb > rows[0].memory_mb  # faiss keeps its own copy of the vectors
 
 
 def test_bad_settings_are_config_errors() -> None:
@@ -122,7 +143,9 @@ def test_speed_command_prints_the_table(tmp_path: Path) -> None:
         "speed.width=32", "speed.height=24", f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path,
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
-    assert [line for line in r.stdout.splitlines() if line.startswith("| 8 |")][1].startswith("| 8 | 10 |")
+    assert [line for line in r.stdout.splitlines() if line.startswith("| dense | 8 |")][1].startswith(
+        "| dense | 8 | 10 |"
+    )
     r = _run("-m", "lcdicd_zoo", "speed", "speed.rank_method=bogus", cwd=tmp_path)
     assert r.returncode == 2 and "speed.rank_method='bogus'" in r.stderr and "Traceback" not in r.stderr
 

@@ -73,20 +73,30 @@ class ExactIndex(MapIndex):
             self._norms = grown
         self._norms[old : self.num_images] = norms.to(self._norms.device)
 
-    def _gemm(self, query: Tensor, db: FeatureDatabase, rows: Tensor) -> Tensor:
-        """(n_q, R, n) GEMM squared distances to the map rows ``rows``, chunk by chunk."""
+    def _gemm(self, query: Tensor, db: FeatureDatabase, rows: Tensor | None) -> Tensor:
+        """(n_q, R, n) GEMM squared distances to the map rows ``rows`` (None: all), chunk by chunk.
+
+        Chunks are slices of the map (no copy); a subset of more than a quarter of the map is cut from
+        the whole map's result, a smaller one gathered first.
+        """
+        gather = rows is not None and 4 * rows.numel() <= db.num_images
+        src = rows if gather else None
+        total = rows.numel() if gather else db.num_images
         n_q, (_, n, dim) = query.shape[0], db.feats.shape
-        out = torch.empty(n_q, rows.numel(), n, dtype=query.dtype, device=query.device)
+        out = torch.empty(n_q, total, n, dtype=query.dtype, device=query.device)
         qn = query.square().sum(dim=1, keepdim=True)
         step = max(1, self.chunk_entries // n)
-        for s in range(0, rows.numel(), step):
-            r = rows[s : s + step]
-            flat = db.feats[r].reshape(-1, dim)
-            norms = self._norms[r].reshape(1, -1)
-            d2 = torch.addmm(qn + norms, query, flat.T, alpha=-2).clamp_min_(0)
-            out[:, s : s + r.numel()] = d2.reshape(n_q, -1, n)
+        for s in range(0, total, step):
+            e = min(total, s + step)
+            feats = db.feats[src[s:e]] if gather else db.feats[s:e]
+            norms = self._norms[src[s:e]] if gather else self._norms[s:e]
+            d2 = torch.addmm(qn + norms.reshape(1, -1), query, feats.reshape(-1, dim).T, alpha=-2)
+            out[:, s:e] = d2.clamp_min_(0).reshape(n_q, -1, n)
+        if rows is not None and not gather:
+            out = out[:, rows]
         if db.valid is not None:
-            out.masked_fill_(~db.valid[rows][None], float("inf"))
+            valid = db.valid if rows is None else db.valid[rows]
+            out.masked_fill_(~valid[None], float("inf"))
         return out
 
     def _exact(self, query: Tensor, db: FeatureDatabase, rows: Tensor, squared: bool) -> Tensor:
@@ -108,12 +118,9 @@ class ExactIndex(MapIndex):
     ) -> Found:
         db = self._require()
         dev = db.feats.device
-        rows = (
-            torch.arange(db.num_images, device=dev)
-            if allowed_ids is None
-            else db.rows_of(allowed_ids.to(dev))
-        )
+        rows = None if allowed_ids is None else db.rows_of(allowed_ids.to(dev))
         d2 = self._gemm(query_feats, db, rows)
+        rows = torch.arange(db.num_images, device=dev) if rows is None else rows
         tau = gemm_tolerance(db.feats.shape[2]) * (
             query_feats.square().sum(dim=1) + self._norms[: db.num_images].max()
         )
@@ -162,17 +169,20 @@ class ExactIndex(MapIndex):
         below = (t_sq * (1 - SLACK) - tol).float()  # d2 < below: surely strictly closer
         above = (t_sq * (1 + SLACK) + tol).float()  # d2 >= above: surely not closer
         flat = st.d2.reshape(n_q, -1)
-        out = torch.empty(st.t.shape, dtype=torch.long, device=flat.device)
-        for j in range(n_q):  # n_q parts (6 for grid5): everything inside is vectorised over the map
-            near = torch.nonzero(flat[j] < above[j].max()).reshape(-1)  # the only entries that can count
-            vals, order = flat[j, near].sort()
-            sure = torch.searchsorted(vals, below[j], side="left")  # (Y,)
-            maybe = torch.searchsorted(vals, above[j], side="left")
-            lo, hi = int(sure.min()), int(maybe.max())
-            band = near[order[lo:hi]]  # entries whose GEMM value cannot decide for some hypothesis
-            exact = _cdist(st.query[j : j + 1], db.feats[st.rows[band // n], band % n], st.squared)[0]
-            pos = torch.arange(lo, hi, device=flat.device)
-            in_band = (pos[None] >= sure[:, None]) & (pos[None] < maybe[:, None])  # (Y, band)
-            closer = in_band & (exact[None] < st.t[j][:, None])
-            out[j] = sure + closer.sum(dim=1)
-        return (out + 1).T.contiguous()
+        part, entry = torch.nonzero(
+            flat < above.amax(dim=1, keepdim=True), as_tuple=True
+        )  # all that can count
+        vals = flat[part, entry]  # (P,)
+        sure = vals[:, None] < below[part]  # (P, Y)
+        band = (vals[:, None] < above[part]) & ~sure  # the GEMM value cannot decide these
+        pick = band.any(dim=1).nonzero().reshape(-1)
+        if pick.numel():  # cdist on the undecided (part, entry) pairs only: the dense path's values
+            p, e = part[pick], entry[pick]
+            f = db.feats[st.rows[e // n], e % n]
+            exact = torch.cdist(st.query[p][:, None], f[:, None], compute_mode="donot_use_mm_for_euclid_dist")
+            exact = exact.reshape(-1)
+            exact = exact.square() if st.squared else exact
+            sure[pick] |= band[pick] & (exact[:, None] < st.t[p])
+        counts = torch.zeros(st.t.shape, dtype=torch.long, device=flat.device)
+        counts.index_add_(0, part, sure.long())
+        return (counts + 1).T.contiguous()
