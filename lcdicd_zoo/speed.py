@@ -207,8 +207,8 @@ def measure_cell(
         index = make()
         t0 = time.perf_counter()
         index.build(db)
-        if isinstance(index, FaissIndex) and not index.index.is_trained:
-            index._train()  # IVF trains on the map: part of its build time
+        if isinstance(index, FaissIndex):
+            index.ensure_trained()  # IVF trains on the map: part of its build time
         if settings.distance == "mm":
             _ = db.sq_norms  # cached once per map (a FeatureDatabase property), outside the timed search
         build_s = time.perf_counter() - t0

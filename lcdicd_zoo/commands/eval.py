@@ -26,6 +26,7 @@ from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.engine import (
     EvalSettings,
     MethodResult,
+    Predictor,
     evaluate_method,
     sample_query_candidates,
     select_queries,
@@ -171,9 +172,10 @@ def build(cfg: DictConfig) -> EvalPlan:
     )
 
 
-def evaluate(plan: EvalPlan) -> list[MethodResult]:
-    """Every method through the engine, in table order, on the same queries and candidates."""
-    return [
+def evaluate(plan: EvalPlan, predictor: Predictor | None = None) -> list[MethodResult] | None:
+    """Every method through the engine, in table order, on the same queries and candidates; None on
+    a non-zero rank of a distributed run."""
+    results = [
         evaluate_method(
             name,
             detector,
@@ -185,9 +187,11 @@ def evaluate(plan: EvalPlan) -> list[MethodResult]:
             progress=plan.progress,
             spill_dir=plan.out_dir / ".loc_spill",
             map_ids=plan.map_ids,
+            predictor=predictor,
         )
         for name, detector in plan.detectors.items()
     ]
+    return None if any(r is None for r in results) else results
 
 
 def _group_choices() -> dict[str, str]:
@@ -240,6 +244,19 @@ def write(cfg: DictConfig, plan: EvalPlan, results: list[MethodResult]) -> dict[
     return metrics
 
 
-def run(cfg: DictConfig) -> dict[str, Any]:
+def predictor_of(cfg: DictConfig) -> Predictor | None:
+    """``trainer.devices > 1``: prediction through Lightning, sharded over processes; else in this one."""
+    devices = cfg.trainer.get("devices", 1)
+    if devices in (1, "1", None):
+        return None
+    from lcdicd_zoo.evaluation.distributed import lightning_predictor
+
+    return lightning_predictor(to_plain(cfg.trainer))
+
+
+def run(cfg: DictConfig) -> dict[str, Any] | None:
     plan = build(cfg)
-    return write(cfg, plan, evaluate(plan))
+    results = evaluate(plan, predictor_of(cfg))
+    if results is None:  # a non-zero rank: rank 0 writes the reports
+        return None
+    return write(cfg, plan, results)

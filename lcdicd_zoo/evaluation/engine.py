@@ -13,7 +13,7 @@ import logging
 import time
 import zlib
 from collections import defaultdict
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -25,7 +25,7 @@ from tqdm.auto import tqdm
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
-from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Query
+from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Prediction, Query
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
 from lcdicd_zoo.evaluation.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
 from lcdicd_zoo.evaluation.locstore import LocStore
@@ -112,6 +112,49 @@ def _check_hypotheses(name: str, qid: int, ids: torch.Tensor | None, candidates:
     return hyps
 
 
+@dataclass
+class Answer:
+    """One query's prediction with its image-load and latency seconds (what the protocol consumes)."""
+
+    qid: int
+    pred: Prediction
+    load_s: float
+    latency_s: float  # grow_map (sequential) + predict
+
+
+def predict_query(
+    detector: ChangeDetector,
+    bench: Benchmark,
+    qid: int,
+    candidates: Mapping[int, torch.Tensor],
+    settings: EvalSettings,
+    map_ids: Mapping[int, list[int]] | None = None,
+) -> Answer:
+    """Load query ``qid``, grow the map (sequential protocol) and ask ``detector``."""
+    rec = bench.image(qid)
+    t = time.perf_counter()
+    image = to_tensor(bench.load_image(rec))
+    load_s = time.perf_counter() - t
+    gt = bench.reference_of(qid)
+    query = Query(rec, image, candidates[qid], gt if settings.setting == "gt_viewpoint" else None)
+    t = time.perf_counter()
+    if map_ids is not None:
+        detector.grow_map(map_ids[qid])
+    pred = detector.predict(query)
+    return Answer(qid, pred, load_s, time.perf_counter() - t)
+
+
+#: ``(detector, query ids in order, one query's prediction) -> answers in that order``: in this
+#: process (the default) or sharded over processes (``evaluation.distributed``)
+Predictor = Callable[[ChangeDetector, Sequence[int], Callable[[int], Answer]], Iterable[Answer]]
+
+
+def local_predictor(
+    detector: ChangeDetector, queries: Sequence[int], one: Callable[[int], Answer]
+) -> Iterable[Answer]:
+    return (one(q) for q in queries)
+
+
 def evaluate_method(
     name: str,
     detector: ChangeDetector,
@@ -124,10 +167,13 @@ def evaluate_method(
     progress: bool = True,
     spill_dir: Path | None = None,
     map_ids: Mapping[int, list[int]] | None = None,
-) -> MethodResult:
+    predictor: Predictor | None = None,
+) -> MethodResult | None:
     """Prepare ``detector``, predict every query in the order given, and score it.
 
     ``map_ids`` (the sequential protocol): before query ``q`` the detector's map grows to ``map_ids[q]``.
+    ``predictor``: how the queries are predicted (default: one by one here); one that returns None
+    (a non-zero rank of a distributed run) makes this return None: only rank 0 scores.
     """
     t0 = time.perf_counter()
     detector.prepare(bench, context)
@@ -142,19 +188,17 @@ def evaluate_method(
     stages: dict[str, float] = defaultdict(float)
     predict_s = load_s = protocol_s = 0.0
     latencies: list[float] = []  # per query: grow_map (sequential) + predict
-    for qid in tqdm(queries, desc=f"eval {name}", disable=not progress, leave=False):
+    answers = (predictor or local_predictor)(
+        detector, queries, lambda q: predict_query(detector, bench, q, candidates, settings, map_ids)
+    )
+    if answers is None:
+        return None
+    for answer in tqdm(answers, total=len(queries), desc=f"eval {name}", disable=not progress, leave=False):
+        qid, pred = answer.qid, answer.pred
         rec = bench.image(qid)
-        t = time.perf_counter()
-        image = to_tensor(bench.load_image(rec))
-        load_s += time.perf_counter() - t
-        gt = bench.reference_of(qid)
-        query = Query(rec, image, candidates[qid], gt if settings.setting == "gt_viewpoint" else None)
-        t = time.perf_counter()
-        if map_ids is not None:
-            detector.grow_map(map_ids[qid])
-        pred = detector.predict(query)
-        latencies.append(time.perf_counter() - t)
-        predict_s += latencies[-1]
+        load_s += answer.load_s
+        latencies.append(answer.latency_s)
+        predict_s += answer.latency_s
         t = time.perf_counter()
         try:
             loc = as_loc_map(qid, pred.loc.detach().cpu(), (rec.height, rec.width))

@@ -104,8 +104,10 @@ class FaissIndex(MapIndex):
     def _set_threads(self) -> None:
         _faiss().omp_set_num_threads(self.threads or torch.get_num_threads())
 
-    def _train(self) -> None:
-        """IVF: train the coarse quantizer (and PQ) on every entry added so far, then add them."""
+    def ensure_trained(self) -> None:
+        """IVF: train the coarse quantizer (and PQ) on every entry added so far, then add them (once)."""
+        if self.index.is_trained:
+            return
         data = np.concatenate(self._pending)
         if data.shape[0] < self.nlist:
             raise ValueError(
@@ -141,8 +143,7 @@ class FaissIndex(MapIndex):
         if n_hypotheses < 1:
             raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")
         self._set_threads()
-        if not self.index.is_trained:
-            self._train()
+        self.ensure_trained()
         n = db.num_parts
         rows_ok = None
         if allowed_ids is not None:
