@@ -28,6 +28,8 @@ from typing import NoReturn
 from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.errors import UserError
 
+__all__ = ["config_dir", "main", "run_command", "usage"]
+
 COMMAND_ENV = "LCDICD_ZOO_COMMAND"
 STARTED = time.time() - 1.0  # folders modified since (a second of slack for coarse mtimes) are this run's
 

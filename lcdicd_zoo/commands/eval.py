@@ -28,6 +28,7 @@ from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.evaluation.engine import (
     EvalSettings,
     MethodResult,
+    Predictor,
     evaluate_method,
     sample_query_candidates,
     select_queries,
@@ -37,6 +38,7 @@ from lcdicd_zoo.evaluation.figures import write_figures
 from lcdicd_zoo.evaluation.regions import uses_segmentation
 from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
 from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
+from lcdicd_zoo.evaluation.sequential import sequential_plan
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
@@ -58,6 +60,7 @@ class EvalPlan:
     progress: bool
     t_start: float  # perf_counter before loading the benchmark
     t_eval: float  # perf_counter after it: card run times exclude generating the benchmark
+    map_ids: dict[int, list[int]] | None = None  # sequential protocol: the map before each query
 
 
 def settings_from(cfg: DictConfig) -> EvalSettings:
@@ -78,6 +81,18 @@ def settings_from(cfg: DictConfig) -> EvalSettings:
         seed=int(cfg.seed),
         field_metrics=FieldSettings(**to_plain(e.field)) if "field" in e else FieldSettings(),
     )
+
+
+PROTOCOLS = ("offline", "sequential")
+
+
+def check_protocol(cfg: DictConfig) -> None:
+    if cfg.eval.protocol not in PROTOCOLS:
+        raise ConfigError(f"eval.protocol={cfg.eval.protocol!r}: choose from {PROTOCOLS}")
+    if cfg.eval.protocol == "sequential" and cfg.eval.db_size != "all":
+        raise ConfigError(
+            "eval.protocol=sequential searches every earlier session's map image: set eval.db_size=all"
+        )
 
 
 def method_names(cfg: DictConfig) -> list[str]:
@@ -139,6 +154,7 @@ def build(cfg: DictConfig) -> EvalPlan:
     """Check the config and build the methods (before any slow work), then load the benchmark and
     pick the queries and their candidates."""
     validate("eval", cfg)  # every key's type and range, devices, paths, methods: before any work
+    check_protocol(cfg)
     out_dir = Path(cfg.output_dir)
     detectors = {n: build_method(cfg, n) for n in method_names(cfg)}
     settings = settings_from(cfg)
@@ -152,7 +168,15 @@ def build(cfg: DictConfig) -> EvalPlan:
     if not bench.changes_annotated:
         check_lcd_only(bench, detectors, settings)
     queries = select_queries(bench, settings.max_queries, settings.seed)
-    candidates = sample_query_candidates(bench, queries, settings)
+    map_ids = None
+    if cfg.eval.protocol == "sequential":
+        seq = sequential_plan(bench, queries)
+        queries, candidates, map_ids = seq.queries, seq.candidates, seq.map_ids
+        log.info(
+            "eval: sequential protocol, %d queries without an earlier GT session left out", len(seq.skipped)
+        )
+    else:
+        candidates = sample_query_candidates(bench, queries, settings)
     log.info(
         "eval: %d queries, %d objects, database N=%s, setting %s",
         len(queries),
@@ -172,12 +196,14 @@ def build(cfg: DictConfig) -> EvalPlan:
         progress=bool(cfg.eval.progress),
         t_start=t_start,
         t_eval=t_eval,
+        map_ids=map_ids,
     )
 
 
-def evaluate(plan: EvalPlan) -> list[MethodResult]:
-    """Every method through the engine, in table order, on the same queries and candidates."""
-    return [
+def evaluate(plan: EvalPlan, predictor: Predictor | None = None) -> list[MethodResult] | None:
+    """Every method through the engine, in table order, on the same queries and candidates; None on
+    a non-zero rank of a distributed run."""
+    results = [
         evaluate_method(
             name,
             detector,
@@ -188,9 +214,12 @@ def evaluate(plan: EvalPlan) -> list[MethodResult]:
             plan.contexts[name],
             progress=plan.progress,
             spill_dir=plan.out_dir / ".loc_spill",
+            map_ids=plan.map_ids,
+            predictor=predictor,
         )
         for name, detector in plan.detectors.items()
     ]
+    return None if any(r is None for r in results) else results
 
 
 def _group_choices() -> dict[str, str]:
@@ -244,6 +273,19 @@ def write(cfg: DictConfig, plan: EvalPlan, results: list[MethodResult]) -> dict[
     return metrics
 
 
-def run(cfg: DictConfig) -> dict[str, Any]:
+def predictor_of(cfg: DictConfig) -> Predictor | None:
+    """``trainer.devices > 1``: prediction through Lightning, sharded over processes; else in this one."""
+    devices = cfg.trainer.get("devices", 1)
+    if devices in (1, "1", None):
+        return None
+    from lcdicd_zoo.evaluation.distributed import lightning_predictor
+
+    return lightning_predictor(to_plain(cfg.trainer))
+
+
+def run(cfg: DictConfig) -> dict[str, Any] | None:
     plan = build(cfg)
-    return write(cfg, plan, evaluate(plan))
+    results = evaluate(plan, predictor_of(cfg))
+    if results is None:  # a non-zero rank: rank 0 writes the reports
+        return None
+    return write(cfg, plan, results)

@@ -2,9 +2,11 @@
 
 Per query, one distance matrix between its OPR features and the database's serves both the LCD
 search (NBNN scores, top-Y hypotheses) and ICD (each part's rank of each hypothesis's best part,
-fused pixel-wise in box space and pooled over hypotheses): :func:`lcdicd_zoo.retrieval.lcd_search` then
-:func:`lcdicd_zoo.retrieval.icd_ranks`. Timed stages per query: ``features`` (proposals + crops +
-extractor), ``lcd`` (distances + NBNN + top-Y), ``icd`` (ranks + fusion + pooling).
+fused pixel-wise in box space and pooled over hypotheses): the map index's ``lcd`` then ``ranks``
+(``index=dense``, the default: :func:`lcdicd_zoo.retrieval.lcd_search` then
+:func:`lcdicd_zoo.retrieval.icd_ranks`; docs/architecture.md §6.13 for the others). Timed stages per
+query: ``features`` (proposals + crops + extractor), ``lcd`` (distances + NBNN + top-Y), ``icd``
+(ranks + fusion + pooling).
 """
 
 from __future__ import annotations
@@ -12,12 +14,15 @@ from __future__ import annotations
 import time
 from typing import Any
 
+import torch
+
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, prepare_map_index
-from lcdicd_zoo.retrieval.database import FeatureDatabase, icd_ranks, lcd_search
+from lcdicd_zoo.retrieval.database import FeatureDatabase
+from lcdicd_zoo.retrieval.index import DenseIndex, MapIndex, NBNNWeights
 
 
 class LCDICDDetector(ChangeDetector):
@@ -40,21 +45,19 @@ class LCDICDDetector(ChangeDetector):
         batch_images: int = 16,
         cache_features: bool = True,
         progress: bool = True,
+        index: MapIndex | None = None,
     ) -> None:
         if n_hypotheses < 1:
             raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")
         self.proposal, self.feature, self.fusion, self.pooling = proposal, feature, fusion, pooling
         self.n_hypotheses = int(n_hypotheses)
-        self.search = {
-            "w_full": float(w_full),
-            "w_opr": float(w_opr),
-            "squared": bool(squared),
-            "distance": distance,
-        }
-        self.rank_method = rank_method
+        self.weights = NBNNWeights(float(w_full), float(w_opr), bool(squared))
+        # index=dense (the default) is the one cdist matrix per query with these two knobs
+        self.index = DenseIndex(distance, rank_method) if index is None else index
         self.batch_images, self.cache_features = int(batch_images), bool(cache_features)
         self.progress = progress
         self.database: FeatureDatabase | None = None
+        self._grown = None
         self.map_from_cache = False
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
@@ -67,24 +70,66 @@ class LCDICDDetector(ChangeDetector):
             batch_images=self.batch_images,
             progress=self.progress,
         )
+        self.index.build(self.database)
+        self._grown: set[int] | None = None  # grow_map(): the ids indexed so far (None: the whole map)
 
-    def predict(self, query: Query) -> Prediction:
+    def grow_map(self, map_ids: list[int]) -> None:
+        """Index only ``map_ids`` of the prepared map: new ones are ``add``-ed, in id order."""
         if self.database is None:
             raise RuntimeError("prepare() first")
-        dev = self.database.feats.device
-        h, w = query.image.shape[-2:]
-        t0 = time.perf_counter()
+        have = self._grown
+        if have is None or not set(map_ids) >= have:  # the first call, or not a growing set: start over
+            self.index.database, have = None, set()
+        new = [i for i in map_ids if i not in have]
+        if new:
+            self.index.add(self.database.subset(new))
+        self._grown = have | set(new)
+
+    def predict(self, query: Query) -> Prediction:
+        gt = None if query.gt_reference_id is None else [int(query.gt_reference_id)]  # GT viewpoint
+        return self.locate(query.image, allowed_ids=query.database_ids, hypothesis_ids=gt)
+
+    def encode(self, image: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """A (3, H, W) image in [0, 1] -> its (n, 4) OPR boxes and (n, D) part features."""
+        dev = self.index_device
+        h, w = image.shape[-2:]
         boxes = self.proposal(w, h).to(dev)  # one set of OPRs for the crops and for the fusion
-        feats = encode_batch(query.image[None].to(dev), self.proposal, self.feature, boxes)[0]
+        return boxes, encode_batch(image[None].to(dev), self.proposal, self.feature, boxes)[0]
+
+    @property
+    def index_device(self) -> torch.device:
+        """Where the map's features live (queries are encoded there); the CPU for an empty map."""
+        db = self.index.database
+        return db.feats.device if db is not None else torch.device("cpu")
+
+    def locate(
+        self,
+        image: torch.Tensor,
+        *,
+        allowed_ids: torch.Tensor | None = None,
+        hypothesis_ids: list[int] | None = None,
+        n_hypotheses: int | None = None,
+    ) -> Prediction:
+        """LCD + ICD of one (3, H, W) image against the map index (``allowed_ids``: only those images;
+        ``hypothesis_ids``: score these instead of searching); the one path of :meth:`predict` and of
+        the online map (:mod:`lcdicd_zoo.online`)."""
+        if self.index.database is None:
+            raise RuntimeError("prepare() first")
+        h, w = image.shape[-2:]
+        t0 = time.perf_counter()
+        boxes, feats = self.encode(image)
         t1 = time.perf_counter()
-        db = self.database.subset(query.database_ids.to(dev))
-        gt = (
-            None if query.gt_reference_id is None else [int(query.gt_reference_id)]
-        )  # GT viewpoint: the single hypothesis
-        found = lcd_search(feats, db, self.n_hypotheses, hypothesis_ids=gt, **self.search)
+        allowed = None if allowed_ids is None else allowed_ids.to(feats.device)
+        found = self.index.lcd(
+            feats,
+            n_hypotheses or self.n_hypotheses,
+            self.weights,
+            allowed_ids=allowed,
+            hypothesis_ids=hypothesis_ids,
+        )
         t2 = time.perf_counter()
-        ranks = icd_ranks(found, self.rank_method)  # reuses LCD's distances
-        loc = self.pooling(self.fusion(boxes, ranks, h, w, worst_rank=db.num_entries))
+        ranks = self.index.ranks(found)  # reuses LCD's distances (or kNN lists)
+        loc = self.pooling(self.fusion(boxes, ranks, h, w, worst_rank=found.num_entries))
         t3 = time.perf_counter()
         return Prediction(
             loc=loc.float().cpu(),
