@@ -35,12 +35,3 @@ def fingerprint(component: Any) -> dict[str, Any]:
         )
     cls = type(component)
     return {"_target_": f"{cls.__module__}.{cls.__qualname__}", **dataclasses.asdict(component)}
-
-
-def config_dir() -> Path:
-    """The Hydra config directory: ``lcdicd_zoo/conf`` in a wheel, top-level ``conf/`` in a checkout."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "conf", here.parent / "conf"):
-        if (candidate / "benchmark.yaml").is_file():
-            return candidate
-    raise RuntimeError(f"lcdicd_zoo: no config directory found next to {here} (broken install?)")

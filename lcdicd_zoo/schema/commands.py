@@ -43,6 +43,7 @@ class EvalProtocol:
     """``eval.*`` in ``conf/eval.yaml`` (README, "Evaluation")."""
 
     setting: Literal["simultaneous", "gt_viewpoint"]
+    protocol: Literal["offline", "sequential"]
     db_size: PositiveInt | Literal["all"]
     n_hypotheses: PositiveInt
     cell_px: PositiveInt
@@ -81,6 +82,7 @@ class EvalConfig(Common):
     retrieval: Component  # the reference-based baselines' retrieval step (retrieval/)
     registration: Component  # aligned_diff's registration (registration/)
     backbone: Component  # feature_diff / patch_knn: the dense feature map (a feature/ option)
+    index: Component  # how LCD-ICD searches the map (index/)
     method: dict
     methods: Annotated[list[str], Len(1), Custom(_methods)]
     eval: EvalProtocol
@@ -146,6 +148,10 @@ class SpeedKeys:
     distance: Literal["exact", "mm"]
     device: Device
     threads: NonNegativeInt
+    indexes: Annotated[list[str], Len(1)]
+    index_overrides: dict
+    views: PositiveInt
+    noise: Annotated[float, Min(0)]
 
 
 @dataclass

@@ -114,8 +114,7 @@ class LCDICDMethod:
     w_full: Weight
     w_opr: Weight
     squared: bool
-    distance: Literal["exact", "mm"]
-    rank_method: Literal["count", "sort"]
+    index: Any  # conf/index/: checked by its own constructor
     batch_images: PositiveInt
     cache_features: bool
     progress: bool
