@@ -11,6 +11,10 @@ defaults:
   - feature: generic_ae
   - fusion: harmonic
   - pooling: min
+  - index: dense             # how LCD-ICD searches the map (index/), as in eval
+  - retrieval: lcd           # the reference-based baselines' retrieval step, as in eval
+  - registration: homography # aligned_diff's registration, as in eval
+  - feature@backbone: generic_ae   # feature_diff / patch_knn's dense feature map, as in eval
   - method: lcdicd           # the detector: method=lcdicd | ae_baseline | random (conf/method/; not oracle: it needs annotations)
   - _self_
 

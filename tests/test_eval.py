@@ -75,7 +75,7 @@ def test_unknown_method_names_the_configured_ones(small_benchmark: Path, tmp_pat
     cfg = compose_eval(
         ["data=folder", f"data.root={small_benchmark}", "methods=[random,nosuch]", f"output_dir={tmp_path}"]
     )
-    with pytest.raises(ConfigError, match=r"unknown method 'nosuch'.*'oracle', 'random'\]"):
+    with pytest.raises(ConfigError, match=r"unknown method 'nosuch'.*'oracle', .*'random', "):
         run_eval(cfg)
 
 

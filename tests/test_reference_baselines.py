@@ -54,7 +54,7 @@ def test_lcd_retrieval_gives_lcdicds_hypotheses(tiny_benchmark, tmp_path: Path) 
     lcd.prepare(tiny_benchmark, ctx)
     retrieval = _retrieval()
     retrieval.prepare(tiny_benchmark, ctx)
-    assert len(list((tmp_path / "features").glob("map-*.pt"))) == 1
+    assert len(list((tmp_path / "features").glob("map-*/features.pt"))) == 1
     for qid in sorted(r.id for r in tiny_benchmark.by_role("query"))[:4]:
         ids, scores = retrieval.find(_query(tiny_benchmark, qid, gt=False))
         want = lcd.predict(_query(tiny_benchmark, qid, gt=False))

@@ -86,6 +86,7 @@ class EvalConfig(Common):
     method: dict
     methods: Annotated[list[str], Len(1), Custom(_methods)]
     eval: EvalProtocol
+    leaderboard: dict | None = None  # conf/leaderboard.yaml (on top of eval) adds its own keys
 
     @staticmethod
     def check_node(node: Mapping[str, Any], key: str) -> None:
