@@ -77,6 +77,10 @@ def test_list_prints_every_option_with_its_description(tmp_path: Path) -> None:
         description("# @package x\n# First sentence. Second.\n#   python -m x\nk: 1\n") == "First sentence."
     )
     assert description("k: 1  # not a header\n") == ""
+    assert (
+        description("# Noise: i.i.d. uniform (Wang et al. 2004). More.\n")
+        == "Noise: i.i.d. uniform (Wang et al. 2004)."
+    )
     mine = tmp_path / "myconf" / "feature"
     mine.mkdir(parents=True)
     (mine / "colorhist.yaml").write_text("# Colour histograms of each crop.\n_target_: x.Y\n")

@@ -8,6 +8,7 @@ one. The description is the first comment line of the file, after a ``# @package
 from __future__ import annotations
 
 import importlib.resources
+import re
 from pathlib import Path
 
 from hydra.core.hydra_config import HydraConfig
@@ -56,8 +57,8 @@ def description(text: str) -> str:
             continue
         parts.append(body.strip())
     joined = " ".join(parts)
-    end = joined.find(". ")
-    return joined if end < 0 else joined[: end + 1]
+    end = re.search(r"\.\s+(?=[A-Z])", joined)  # a sentence ends before a capital: "i.i.d. noise" does not
+    return joined if end is None else joined[: end.start() + 1]
 
 
 def _group_files(schema: str, path: str, group: str) -> list:
