@@ -277,3 +277,15 @@ def test_box_iou_by_hand() -> None:
 def test_no_objects_gives_nan_and_no_detections_zero() -> None:
     assert np.isnan(voc_ap(T([0.5]), T([False]), 0))
     assert voc_ap(torch.zeros(0), torch.zeros(0, dtype=torch.bool), 3) == 0.0
+
+
+def test_thresholds_are_exact_on_float32_maps() -> None:
+    """t = 0.1 is not a float32: a float32 score is >= 0.1 iff it is >= the next float32 above 0.1,
+    so the comparison in float32 equals the one in float64."""
+    lo32 = torch.tensor(0.1, dtype=torch.float32)  # rounds below 0.1
+    below = float(lo32) < 0.1
+    loc = torch.stack([lo32, torch.nextafter(lo32, torch.tensor(1.0)), torch.tensor(0.05)])
+    got = ScoreRange.at_least(loc, 0.1)
+    assert got.tolist() == (loc.double() >= 0.1).tolist() and got.tolist()[0] == (not below)
+    bins = ScoreRange(0.0, 1.0).bins(torch.tensor([0.0, 0.4999, 0.5, 1.0, 2.0, -1.0]), 2)
+    assert bins.tolist() == [0, 0, 1, 1, 1, 0]

@@ -87,5 +87,6 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     (out_dir / "summary.md").write_text(text, encoding="utf-8")
     summary = {"benchmark": str(dst), "format": fmt, "notes": notes, "info": bench.info}
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
-    print(f"benchmark: {dst}\nnext: python -m lcdicd_zoo eval data=folder data.root={dst}")
+    small = " eval.db_size=all" if len(bench.by_role("map")) < 100 else ""  # fewer than N = 100 map images
+    print(f"benchmark: {dst}\nnext: python -m lcdicd_zoo eval data=folder data.root={dst}{small}")
     return summary

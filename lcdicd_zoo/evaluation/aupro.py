@@ -66,14 +66,17 @@ class AUPROAccumulator:
 
     def add(self, loc: Tensor, truth: Tensor) -> None:
         """One query: its LoC map (H, W) and ground-truth union (H, W) bool."""
-        bins = self.range.bins(loc, self.num_bins).flatten()
-        flat_truth = truth.flatten()
-        self._neg += torch.bincount(bins[~flat_truth], minlength=self.num_bins)
+        bins = self.range.bins(loc, self.num_bins)
+        self.add_binned(bins, truth, torch.bincount(bins[~truth], minlength=self.num_bins))
+
+    def add_binned(self, bins: Tensor, truth: Tensor, negatives: Tensor) -> None:
+        """One query from its scores' bins, its truth and its histogram of negatives per bin."""
+        self._neg += negatives
         n, labels, _ = components(truth.numpy(), connectivity=8)
         if n:
-            lab = torch.from_numpy(labels).flatten().long()
-            inside = lab > 0
-            idx = (lab[inside] - 1) * self.num_bins + bins[inside]
+            inside = truth.flatten()
+            lab = torch.from_numpy(labels).flatten()[inside].long()
+            idx = (lab - 1) * self.num_bins + bins.flatten()[inside]
             self._regions.append(torch.bincount(idx, minlength=n * self.num_bins).reshape(n, self.num_bins))
 
     def result(self) -> AUPROResult:

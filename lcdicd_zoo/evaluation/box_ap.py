@@ -27,6 +27,7 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.data.masks import components
+from lcdicd_zoo.evaluation.thresholds import ScoreRange
 
 
 @dataclass(frozen=True)
@@ -40,10 +41,10 @@ class Detections:
 
 def detect_changes(loc: Tensor, threshold: float, connectivity: int = 8) -> Detections:
     """Components of ``loc >= threshold``, their tight boxes and max scores (one scatter, no loop)."""
-    n, labels, stats = components((loc.to(torch.float64) >= threshold).numpy(), connectivity)
+    n, labels, stats = components(ScoreRange.at_least(loc, threshold).numpy(), connectivity)
     lab = torch.from_numpy(labels).long()
-    scores = torch.full((n + 1,), -torch.inf, dtype=torch.float64)
-    scores = scores.scatter_reduce(0, lab.flatten(), loc.flatten().to(torch.float64), "amax")
+    scores = torch.full((n + 1,), -torch.inf, dtype=loc.dtype)
+    scores = scores.scatter_reduce(0, lab.flatten(), loc.flatten(), "amax").to(torch.float64)
     boxes = torch.from_numpy(stats[:, :4].astype(np.float64)).reshape(n, 4)
     return Detections(boxes, scores[1:], lab)
 

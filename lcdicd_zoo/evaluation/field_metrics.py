@@ -67,8 +67,10 @@ class FieldAccumulator:
 
     def add(self, loc: Tensor, truth: QueryTruth) -> None:
         """One query's validated LoC map and its ground truth."""
-        self.pixels.add(loc, truth.union)
-        self.aupro.add(loc, truth.union)
+        bins = self.range.bins(loc, self.pixels.num_bins)  # binned once for F1max and AUPRO
+        pred = self.range.at_least(loc, self.pixels.threshold)
+        hist = self.pixels.add_binned(pred, truth.union, bins)
+        self.aupro.add_binned(bins, truth.union, hist[:, 0])
         self.ap.add(loc, truth.boxes, truth.regions)
 
     def result(self) -> FieldMetrics:

@@ -82,15 +82,22 @@ class PixelConfusion:
         self._pos: list[Tensor] = []  # (B,) positives per bin
         self._neg: list[Tensor] = []
 
-    def add(self, loc: Tensor, truth: Tensor) -> None:
+    def add(self, loc: Tensor, truth: Tensor) -> Tensor:
         """One query: its LoC map (H, W) and ground-truth union (H, W) bool."""
-        pred = loc.to(torch.float64) >= self.threshold
-        tp = int((pred & truth).sum())
-        self._counts.append(torch.tensor([tp, int(pred.sum()) - tp, int(truth.sum()) - tp]))
-        idx = self.range.bins(loc, self.num_bins).flatten() * 2 + truth.flatten()
+        bins = self.range.bins(loc, self.num_bins)
+        return self.add_binned(self.range.at_least(loc, self.threshold), truth, bins)
+
+    def add_binned(self, pred: Tensor, truth: Tensor, bins: Tensor) -> Tensor:
+        """One query from its prediction at the threshold and its scores' bins; returns its (B, 2)
+        histogram of negatives / positives per bin (shared with AUPRO)."""
+        tp = int(torch.count_nonzero(pred & truth))
+        n_pred, n_true = int(torch.count_nonzero(pred)), int(torch.count_nonzero(truth))
+        self._counts.append(torch.tensor([tp, n_pred - tp, n_true - tp]))
+        idx = bins.flatten() * 2 + truth.flatten()
         hist = torch.bincount(idx, minlength=2 * self.num_bins).reshape(self.num_bins, 2)
         self._neg.append(hist[:, 0])
         self._pos.append(hist[:, 1])
+        return hist
 
     def result(self) -> ConfusionResult:
         counts = torch.stack(self._counts)  # (n, 3)

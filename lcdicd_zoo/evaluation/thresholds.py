@@ -36,9 +36,21 @@ class ScoreRange:
         return (t - self.lo) / (self.hi - self.lo) if self.hi > self.lo else 0.0
 
     def bins(self, loc: Tensor, num_bins: int) -> Tensor:
-        """int64 bin index of every score (see the module docstring), computed in float64."""
+        """int64 bin index of every score (see the module docstring), computed in the map's floating
+        dtype: monotone in the score, so binning only merges neighbours, never reorders."""
         scale = num_bins / (self.hi - self.lo) if self.hi > self.lo else 0.0
-        return loc.to(torch.float64).sub(self.lo).mul_(scale).floor_().clamp_(0, num_bins - 1).long()
+        return loc.sub(self.lo).mul_(scale).floor_().clamp_(0, num_bins - 1).long()
+
+    @staticmethod
+    def at_least(loc: Tensor, t: float) -> Tensor:
+        """Bool ``loc >= t`` exactly for the real number ``t``, in the map's dtype: a float32 score is
+        >= t iff it is >= the smallest float32 that is >= t."""
+        if loc.dtype == torch.float64:
+            return loc >= t
+        tt = torch.tensor(t, dtype=torch.float64).to(loc.dtype)
+        if float(tt) < t:
+            tt = torch.nextafter(tt, torch.tensor(float("inf"), dtype=loc.dtype))
+        return loc >= tt
 
     def edge(self, b: int, num_bins: int) -> float:
         """The LoC value of bin edge ``b``."""

@@ -1,10 +1,11 @@
 """Add the keys a change introduced to the golden tiny eval's ``metrics.json``, changing no old key.
 
-Run from the checkout: ``python tests/golden/add_metric_keys.py``. It runs the tiny eval of
-``tests/test_no_behaviour_change.py`` in a temporary folder, checks that ``table_b.csv``,
-``table_b.md`` and ``per_object.csv`` are still byte-identical to the golden ones, that every key of
-the golden ``metrics`` is in the fresh run with the same value, and only then writes the golden back
-with the fresh run's new keys added (and records which in ``added_keys``).
+Run from the checkout: ``python tests/golden/add_metric_keys.py [CACHE]``. It runs the tiny eval of
+``tests/test_no_behaviour_change.py`` in a temporary folder (models from the cache folder CACHE when
+given, e.g. one a previous run filled: training is deterministic; else from an empty one), checks
+that ``table_b.csv``, ``table_b.md`` and ``per_object.csv`` are still byte-identical to the golden
+ones, that every key of the golden ``metrics`` is in the fresh run with the same value, and only
+then writes the golden back with the fresh run's new keys added (and records which in ``added_keys``).
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ def main() -> None:
 
     golden = json.loads((GOLDEN / "metrics.json").read_text())
     with tempfile.TemporaryDirectory() as tmp:
-        os.environ["LCDICD_ZOO_CACHE"] = str(Path(tmp) / "cache")
+        os.environ["LCDICD_ZOO_CACHE"] = sys.argv[1] if len(sys.argv) > 1 else str(Path(tmp) / "cache")
         out = Path(tmp) / "run"
         cfg = compose(
             "eval", ["data=synthetic_tiny", "eval.db_size=all", "eval.progress=false", f"output_dir={out}"]
