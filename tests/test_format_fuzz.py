@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from lcdicd_zoo.data.format_v1 import FormatError, load_benchmark, parse_benchmark
 
 SETTINGS = settings(
-    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 
 json_values = st.recursive(

@@ -127,8 +127,11 @@ def load_from_config(
     export_dir = data_cfg.get("export_dir")
     if export_dir:
         out = Path(export_dir).expanduser()
-        if (out / "annotations.json").exists() and out.resolve() != bench.root.resolve():
-            log.info("data.export_dir: overwriting the benchmark in %s", out)
-        write_benchmark(bench, out)
+        if out.resolve() == bench.root.resolve():  # rewriting it would change a (cached) entry's bytes
+            log.info("data.export_dir: %s is the benchmark's own folder; nothing to write", out)
+        else:
+            if (out / "annotations.json").exists():
+                log.info("data.export_dir: overwriting the benchmark in %s", out)
+            write_benchmark(bench, out)
         report.exported_to = out
     return bench, report

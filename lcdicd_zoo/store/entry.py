@@ -30,11 +30,11 @@ def canonical(value: Any) -> Any:
     return json.loads(json.dumps(value, sort_keys=True, default=str))
 
 
-def _full_hash(root: Path, rel: str) -> str:
+def full_hash(root: Path, rel: str) -> str:
     return sha256_file(root / rel)
 
 
-def file_records(folder: Path, hasher: Hasher = _full_hash) -> dict[str, dict[str, Any]]:
+def file_records(folder: Path, hasher: Hasher = full_hash) -> dict[str, dict[str, Any]]:
     """``{relative path: {"size", "sha256"}}`` of every file under ``folder`` but the manifest."""
     records = {}
     for path in sorted(p for p in folder.rglob("*") if p.is_file()):
@@ -45,7 +45,7 @@ def file_records(folder: Path, hasher: Hasher = _full_hash) -> dict[str, dict[st
     return records
 
 
-def write_manifest(folder: Path, fields: Mapping[str, Any], hasher: Hasher = _full_hash) -> Path:
+def write_manifest(folder: Path, fields: Mapping[str, Any], hasher: Hasher = full_hash) -> Path:
     """Record ``fields`` and the hashes of every file now in ``folder``; the manifest is written last."""
     files = file_records(folder, hasher)
     manifest = {"cache_format": CACHE_FORMAT, **canonical(dict(fields)), "files": files}
@@ -104,7 +104,7 @@ def _check_files(folder: Path, files: Any, hasher: Hasher) -> str:
 
 
 def verify_entry(
-    folder: Path, expected: Mapping[str, Any] | None = None, hasher: Hasher = _full_hash
+    folder: Path, expected: Mapping[str, Any] | None = None, hasher: Hasher = full_hash
 ) -> Verdict:
     """Check ``folder`` against its manifest: its files' hashes and the recorded ``expected`` fields."""
     folder = Path(folder)

@@ -24,7 +24,7 @@ from typing import Any
 from filelock import FileLock, Timeout
 
 from lcdicd_zoo.errors import CacheError
-from lcdicd_zoo.store.entry import ON_MISMATCH, Hasher, Verdict, _full_hash, verify_entry, write_manifest
+from lcdicd_zoo.store.entry import ON_MISMATCH, Hasher, Verdict, full_hash, verify_entry, write_manifest
 
 log = logging.getLogger(__name__)
 
@@ -127,7 +127,7 @@ def obtain(
     expected: Mapping[str, Any] | None = None,
     on_mismatch: str = "rebuild",
     what: str = "entry",
-    hasher: Hasher = _full_hash,
+    hasher: Hasher = full_hash,
     may_build: Callable[[], None] | None = None,
     lock: bool = True,
 ) -> Path | None:
