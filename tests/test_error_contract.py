@@ -258,6 +258,8 @@ CASES = [
     # ---------------------------------------------------------------- cache: damaged entries, refused
     Case("model.pt flipped", ["eval", *REFUSE, "methods=[lcdicd]"], "generic_ae/{key} is damaged (model.pt: content differs from the manifest (sha256)); cache_on_mismatch=refuse",
          setup=_cached(_flip("models/generic_ae/*/model.pt")), needs_cache=True),
+    Case("damaged, train_missing=false", ["eval", *SMALL, "eval.train_missing=false", "methods=[lcdicd]"], "no usable generic_ae trained for this benchmark and config ({cache}/models/generic_ae/{key} is damaged: model.pt: content differs",
+         setup=_cached(_flip("models/generic_ae/*/model.pt")), needs_cache=True),
     Case("model.pt truncated", ["eval", *REFUSE, "methods=[lcdicd]"], "is damaged (model.pt: 100 bytes, the manifest records",
          setup=_cached(_truncate("models/generic_ae/*/model.pt", 100)), needs_cache=True),
     Case("model.pt empty", ["eval", *REFUSE, "methods=[lcdicd]"], "is damaged (model.pt: 0 bytes, the manifest records",

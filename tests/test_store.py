@@ -119,10 +119,10 @@ def test_obtain_builds_once_rebuilds_damage_or_refuses_it(tmp_path: Path, caplog
 def test_obtain_can_forbid_building_and_publish_nothing(tmp_path: Path) -> None:
     entry = tmp_path / "k"
 
-    def forbid() -> None:
-        raise CacheError("not allowed")
+    def forbid(reason: str | None) -> None:
+        raise CacheError(f"not allowed ({reason})")
 
-    with pytest.raises(CacheError, match="not allowed"):
+    with pytest.raises(CacheError, match=r"not allowed \(None\)"):
         obtain(entry, _builder([]), may_build=forbid)
     assert obtain(entry, lambda tmp: None) is None  # a build that exports nothing (fast_dev_run)
     assert not entry.exists() and [p.name for p in tmp_path.iterdir()] == [".locks"]

@@ -128,13 +128,14 @@ def obtain(
     on_mismatch: str = "rebuild",
     what: str = "entry",
     hasher: Hasher = full_hash,
-    may_build: Callable[[], None] | None = None,
+    may_build: Callable[[str | None], None] | None = None,
     lock: bool = True,
 ) -> Path | None:
     """``entry`` verified, or built now by ``build(tmp)`` (which returns the manifest's fields, or None
     to publish nothing) and published. ``expected``: fields the manifest must record (the inputs).
 
-    ``may_build`` is called before building a missing entry (raise to forbid it); ``lock=False`` (a
+    ``may_build(reason)`` is called before building a missing (reason None) or damaged entry; it raises
+    to forbid it. ``lock=False`` (a
     DDP rank other than 0) builds without the lock and publishes nothing of its own.
     """
     if on_mismatch not in ON_MISMATCH:
@@ -143,10 +144,12 @@ def obtain(
     verdict = verify_entry(entry, expected, hasher)
     if verdict.ok:
         return entry
+    if verdict.state == "damaged" and on_mismatch == "refuse":
+        _report(entry, verdict, on_mismatch, what)
+    if may_build is not None:
+        may_build(verdict.reason or None)  # building a damaged entry again is building it
     if verdict.state == "damaged":
         _report(entry, verdict, on_mismatch, what)
-    elif may_build is not None:
-        may_build()
     if not lock:
         return _build(entry, build, expected, hasher, publish_it=False)
     held = key_lock(entry)

@@ -119,10 +119,11 @@ def find_or_fit(model: Trainable, bench: Benchmark, context: RunContext) -> Path
         return folder
     entry = cache_entry(model, bench, context)
 
-    def may_build() -> None:
+    def may_build(damaged: str | None) -> None:
         if not context.train_missing:
+            found = f"{entry.folder} is damaged: {damaged}" if damaged else f"looked in {entry.folder}"
             raise UserError(
-                f"no {model.name} trained for this benchmark and config (looked in {entry.folder}); run "
+                f"no usable {model.name} trained for this benchmark and config ({found}); run "
                 f"`python -m lcdicd_zoo train model={model.name}` with the same data and {model.name}.* "
                 "overrides, or allow eval.train_missing=true"
             )
