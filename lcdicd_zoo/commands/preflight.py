@@ -24,6 +24,8 @@ MAX_JOBS = 256  # sweeps larger than this are checked job by job as they run
 def one_line(exc: BaseException) -> str:
     """Hydra's and OmegaConf's multi-line messages as one line (their detail lines dropped)."""
     lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    if "Config search path:" in lines:  # Hydra's list of config sources: not the user's mistake
+        lines = lines[: lines.index("Config search path:")]
     keep = [ln for ln in lines if not ln.startswith(("full_key:", "object_type=", "reference_type="))]
     return " ".join(keep) or type(exc).__name__
 
