@@ -24,7 +24,7 @@ from typing import Any
 from filelock import FileLock, Timeout
 
 from lcdicd_zoo.errors import CacheError
-from lcdicd_zoo.store.entry import ON_MISMATCH, Hasher, Verdict, _full_hash, verify_entry, write_manifest
+from lcdicd_zoo.store.entry import ON_MISMATCH, Hasher, Verdict, full_hash, verify_entry, write_manifest
 
 log = logging.getLogger(__name__)
 
@@ -127,14 +127,15 @@ def obtain(
     expected: Mapping[str, Any] | None = None,
     on_mismatch: str = "rebuild",
     what: str = "entry",
-    hasher: Hasher = _full_hash,
-    may_build: Callable[[], None] | None = None,
+    hasher: Hasher = full_hash,
+    may_build: Callable[[str | None], None] | None = None,
     lock: bool = True,
 ) -> Path | None:
     """``entry`` verified, or built now by ``build(tmp)`` (which returns the manifest's fields, or None
     to publish nothing) and published. ``expected``: fields the manifest must record (the inputs).
 
-    ``may_build`` is called before building a missing entry (raise to forbid it); ``lock=False`` (a
+    ``may_build(reason)`` is called before building a missing (reason None) or damaged entry; it raises
+    to forbid it. ``lock=False`` (a
     DDP rank other than 0) builds without the lock and publishes nothing of its own.
     """
     if on_mismatch not in ON_MISMATCH:
@@ -143,10 +144,12 @@ def obtain(
     verdict = verify_entry(entry, expected, hasher)
     if verdict.ok:
         return entry
+    if verdict.state == "damaged" and on_mismatch == "refuse":
+        _report(entry, verdict, on_mismatch, what)
+    if may_build is not None:
+        may_build(verdict.reason or None)  # building a damaged entry again is building it
     if verdict.state == "damaged":
         _report(entry, verdict, on_mismatch, what)
-    elif may_build is not None:
-        may_build()
     if not lock:
         return _build(entry, build, expected, hasher, publish_it=False)
     held = key_lock(entry)
