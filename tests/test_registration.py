@@ -42,14 +42,17 @@ def corner_error(h1: np.ndarray, h2: np.ndarray, w: int, h: int) -> float:
 @pytest.mark.parametrize("features", ["orb", "sift", "none"])
 def test_recovers_a_known_homography(features: str) -> None:
     """The query is the reference warped by a known homography: every path recovers it to < 0.25 px at
-    the corners (ORB / SIFT by their features and the ECC refinement, "none" by ECC alone). Without the
-    refinement ORB's keypoints (coarse pyramid levels) leave more than a pixel at the corners."""
+    the corners (ORB / SIFT by their features and the ECC refinement, "none" by ECC alone; ECC at half
+    resolution, < 0.1 px at full). Without the refinement ORB's keypoints (coarse pyramid levels) leave
+    more than a pixel at the corners."""
     ref = textured()
     truth = known_homography(320, 240)
     query = cv2.warpPerspective(ref, truth, (320, 240))
     found = HomographyRegistration(features=features)(query, ref)
     assert found.method == ("ecc" if features == "none" else "features")
     assert corner_error(found.homography, truth, 320, 240) < 0.25
+    full = HomographyRegistration(features=features, ecc_scale=1.0)(query, ref)
+    assert corner_error(full.homography, truth, 320, 240) < 0.1
     if features == "orb":
         coarse = HomographyRegistration(features="orb", refine=False)(query, ref)
         assert coarse.method == "features" and corner_error(coarse.homography, truth, 320, 240) > 1.0

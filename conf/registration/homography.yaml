@@ -13,3 +13,4 @@ ecc_min_correlation: 0.5     # ECC results below this correlation count as faile
 max_area_ratio: 2.0          # plausible homography: the warped image's area within [1/r, r] of the original, convex
 refine: true                 # refine an accepted feature homography with ECC started from it (sub-pixel; kept only if it converges)
 max_refine_px: 8.0           # a refinement that moves a corner farther than this is discarded (divergence guard)
+ecc_scale: 0.5               # ECC (refinement and fallback) runs at this fraction of the resolution: ~4x faster, sub-pixel still

@@ -86,8 +86,9 @@ def pca_kmeans_score(
     if not bool(m.any()):
         return torch.full_like(d, 0.5)
     mean, vectors = block_eigenvectors(d, block, n_components, m)
-    feats = (neighbourhoods(d, block) - mean) @ vectors  # (H*W, S)
-    local = neighbourhoods(d, block).mean(dim=1)  # neighbourhood mean of d
+    around = neighbourhoods(d, block)  # (H*W, h*h)
+    feats = (around - mean) @ vectors  # (H*W, S)
+    local = around.mean(dim=1)  # neighbourhood mean of d
     covered = m.reshape(-1)
     init = local[covered] > d.to(torch.float64)[m].mean()
     centres, labels = two_means(feats[covered], init, iterations)

@@ -8,6 +8,8 @@
    ``ecc_min_correlation``, stays plausible and moves no corner more than ``max_refine_px``.
 2. Otherwise ECC (``cv2.findTransformECC``, homography motion, from the identity), accepted when it
    converges with a correlation of at least ``ecc_min_correlation`` and a plausible homography.
+   ECC (both uses) runs at ``ecc_scale`` of the resolution (0.5: about 4x faster, ~0.1 px of the
+   full-resolution result on the test warp).
 3. Otherwise the registration failed: the caller falls back to the unaligned reference.
 
 Plausible: the reference's corners map to a convex quadrilateral whose area is within
@@ -72,6 +74,7 @@ class HomographyRegistration:
     max_area_ratio: float = 2.0
     refine: bool = True
     max_refine_px: float = 8.0
+    ecc_scale: float = 0.5
 
     def __post_init__(self) -> None:
         if self.features not in FEATURES:
@@ -113,11 +116,22 @@ class HomographyRegistration:
     def by_ecc(
         self, query: np.ndarray, reference: np.ndarray, init: np.ndarray | None = None
     ) -> tuple[np.ndarray | None, str]:
-        """(homography or None, reason) of ECC on grey images, started from ``init`` (else the identity)."""
+        """(homography or None, reason) of ECC on grey images, started from ``init`` (else the identity).
+
+        ECC runs on both images resized by ``ecc_scale`` (area interpolation); the homography is
+        mapped to full-resolution pixel coordinates with ``S⁻¹ H S``, ``S`` the pixel-centre-exact
+        scaling ``x' = s x + (s − 1) / 2``.
+        """
+        s = float(self.ecc_scale)
+        scale = np.array([[s, 0, (s - 1) / 2], [0, s, (s - 1) / 2], [0, 0, 1]])
+        if s != 1.0:
+            size = (max(1, round(query.shape[1] * s)), max(1, round(query.shape[0] * s)))
+            query = cv2.resize(query, size, interpolation=cv2.INTER_AREA)
+            reference = cv2.resize(reference, size, interpolation=cv2.INTER_AREA)
         if init is None:
             warp = np.eye(3, dtype=np.float32)
         else:  # ECC's warp maps query -> reference coordinates: the inverse of ours
-            inv = np.linalg.inv(init)
+            inv = np.linalg.inv(scale @ init @ np.linalg.inv(scale))
             warp = (inv / inv[2, 2]).astype(np.float32)
         criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, self.ecc_iterations, self.ecc_eps)
         try:
@@ -135,10 +149,11 @@ class HomographyRegistration:
         if not np.isfinite(cc) or cc < self.ecc_min_correlation:
             return None, f"ECC: correlation {cc:.2f} (< {self.ecc_min_correlation})"
         try:
-            h = np.linalg.inv(warp.astype(np.float64))
+            h = np.linalg.inv(scale) @ np.linalg.inv(warp.astype(np.float64)) @ scale
         except np.linalg.LinAlgError:
             return None, "ECC: singular warp"
-        if not plausible(h, query.shape[1], query.shape[0], self.max_area_ratio):
+        full = (round(query.shape[1] / s), round(query.shape[0] / s))
+        if not plausible(h, full[0], full[1], self.max_area_ratio):
             return None, "ECC: implausible homography"
         return h / h[2, 2], ""
 
