@@ -15,7 +15,6 @@ defaults:
   - pooling: min             # pooling/ (min, mean)
   - retrieval: lcd           # reference-based baselines: how a query's references are found (retrieval/: lcd, global)
   - registration: homography # aligned_diff (and any baseline given registration: ${registration}): registration/
-  - feature@backbone: generic_ae   # feature_diff / patch_knn: the dense feature map (feature/ options with a feature_map: generic_ae, torchvision)
   - method@method.lcdicd: lcdicd
   - method@method.random: random   # every method that `methods` may name is configured under method.<name>
   - method@method.oracle: oracle

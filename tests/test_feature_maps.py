@@ -23,8 +23,8 @@ from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 
 
 def ae_feature(map_layers: list[int]):
-    cfg = compose("eval", ["data=synthetic_tiny", f"backbone.map_layers={map_layers}"])
-    feature = instantiate(cfg.backbone)
+    cfg = compose("eval", ["data=synthetic_tiny", f"method.feature_diff.backbone.map_layers={map_layers}"])
+    feature = instantiate(cfg.method.feature_diff.backbone)
     torch.manual_seed(0)
     feature.net = ConvAutoencoder(
         **{k: v for k, v in cfg.generic_ae.module.net.items() if k != "_target_"}
@@ -101,7 +101,7 @@ def test_feature_distance_by_hand() -> None:
 
 def test_feature_diff_refuses_a_backbone_without_a_map() -> None:
     """Refused when the method is built, before any work, with the extractor named."""
-    cfg = compose("eval", ["data=synthetic_tiny", "feature@backbone=thumbnail"])
+    cfg = compose("eval", ["data=synthetic_tiny", "feature@method.feature_diff.backbone=thumbnail"])
     with pytest.raises(ConfigError, match="ThumbnailFeature has no spatial feature map"):
         build_method(cfg, "feature_diff")
     assert isinstance(instantiate(compose("eval").method.feature_diff), FeatureDiffDetector)

@@ -66,7 +66,7 @@ def test_lcd_retrieval_gives_lcdicds_hypotheses(tiny_benchmark, tmp_path: Path) 
 def test_both_retrieval_configs_compose() -> None:
     for name, parts in (("lcd", 6), ("global", 1)):
         r = instantiate(compose("eval", [f"retrieval={name}", "feature=thumbnail"]).retrieval)
-        assert isinstance(r, ReferenceRetrieval) and r.proposal(40, 30).shape == (parts, 4) and r.top == 1
+        assert isinstance(r, ReferenceRetrieval) and r.proposal(40, 30).shape == (parts, 4) and r.top == 10
 
 
 def test_pixel_diff_is_the_difference_to_its_references(tiny_benchmark, tmp_path: Path) -> None:

@@ -2,8 +2,8 @@ Collections:
 - Name: cva
   Metadata:
     Training Data: none
-    Architecture: magnitude of the standardised colour change vector divided by its
-      Otsu threshold
+    Architecture: homography registration, then the magnitude of the standardised
+      colour change vector divided by its Otsu threshold, min over the Y references
   README: baselines/cva/README.md
 Models:
 - Name: cva

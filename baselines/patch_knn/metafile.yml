@@ -3,8 +3,8 @@ Collections:
   Metadata:
     Training Data: the benchmark's train images (generic AE); the bank from the map
       images
-    Architecture: coreset memory bank of the map's generic-AE patches (3 x 3 aggregated),
-      nearest-patch L2, sigma-4 smoothing
+    Architecture: coreset memory bank (8192) of the map's generic-AE stage-1 patches
+      (3 x 3 aggregated), nearest-patch L2, sigma-4 smoothing
   Paper:
     Title: Towards Total Recall in Industrial Anomaly Detection
     URL: https://arxiv.org/abs/2106.08265

@@ -2,8 +2,8 @@ Collections:
 - Name: pca_kmeans
   Metadata:
     Training Data: none (per-image PCA and k-means)
-    Architecture: PCA of h x h blocks of the CVA difference image, 2-means on projected
-      neighbourhoods, soft score
+    Architecture: homography registration, then PCA of 9 x 9 blocks of the CVA difference
+      image, 2-means on projected neighbourhoods, soft score, min over the Y references
   Paper:
     Title: Unsupervised Change Detection in Satellite Images Using Principal Component
       Analysis and k-Means Clustering

@@ -5,6 +5,5 @@
 defaults:
   - override /data: synthetic      # the default synthetic benchmark
   - override /retrieval: lcd       # references found by LCD-ICD's NBNN (grid5, generic AE)
-  - override /feature@backbone: generic_ae  # the dense map: the generic AE's encoder (backbone.map_layers)
 
 methods: [feature_diff]            # this card's method alone

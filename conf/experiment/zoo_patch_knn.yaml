@@ -4,6 +4,5 @@
 #   python -m lcdicd_zoo eval +experiment=zoo_patch_knn
 defaults:
   - override /data: synthetic      # the default synthetic benchmark
-  - override /feature@backbone: generic_ae  # the dense map: the generic AE's encoder (backbone.map_layers)
 
 methods: [patch_knn]               # this card's method alone

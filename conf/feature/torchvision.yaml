@@ -1,5 +1,5 @@
 # A torchvision backbone cut at one layer, with LOCAL weights (nothing downloads unless weights names torchvision's own).
-#   python -m lcdicd_zoo eval feature@backbone=torchvision backbone.weights=/path/to/resnet18.pth methods=[feature_diff]
+#   python -m lcdicd_zoo eval feature@method.feature_diff.backbone=torchvision method.feature_diff.backbone.weights=/path/to/resnet18.pth methods=[feature_diff]
 _target_: lcdicd_zoo.features.torchvision_backbone.TorchvisionBackbone
 arch: resnet18               # any torchvision.models.get_model name with named child layers (resnet18, resnet50, ...)
 weights: ???                 # /path/to/state_dict.pth (torch.save(model.state_dict())) | random (seeded init, a control) | DEFAULT (torchvision's download, needs internet or the hub cache)

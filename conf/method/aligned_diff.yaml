@@ -2,7 +2,7 @@
 _target_: lcdicd_zoo.models.differencing.detector.PixelDiffDetector
 retrieval: ${retrieval}      # the references in the simultaneous setting (retrieval/: lcd, global); the GT reference alone in gt_viewpoint
 pooling: ${pooling}          # pixel-wise pooling over the maps of the retrieval.top references compared (pooling/: min, mean)
-sigma: 2.0                   # Gaussian smoothing sigma in query pixels (as pixel_diff)
+sigma: 1.0                   # Gaussian smoothing sigma in query pixels (picked on data.generator.seed=1)
 normalize: true              # standardise each image per channel over the covered pixels before differencing
 registration: ${registration}  # how the reference is registered (conf/registration/homography.yaml); a failure = unaligned, counted
 uncovered_loc: 0.0           # LoC of query pixels the warped reference does not cover: 0 = no evidence of change (the lowest a difference can be)

@@ -2,9 +2,9 @@
 _target_: lcdicd_zoo.models.differencing.detector.PCAKMeansDetector
 retrieval: ${retrieval}      # the references in the simultaneous setting (retrieval/: lcd, global); the GT reference alone in gt_viewpoint
 pooling: ${pooling}          # pixel-wise pooling over the maps of the retrieval.top references compared (pooling/: min, mean)
-block: 5                     # h: block and neighbourhood side in pixels (picked on data.generator.seed=1)
+block: 9                     # h: block and neighbourhood side in pixels (picked on data.generator.seed=1)
 n_components: 3              # S: leading eigenvectors kept
 iterations: 30               # k-means (Lloyd) iteration budget
 normalize: true              # the difference image is the CVA magnitude of per-channel standardised images
-registration: null           # none: unaligned (set to ${registration} to register first)
-uncovered_loc: 0.0           # LoC of uncovered query pixels (with a registration only)
+registration: ${registration}  # register the reference first (conf/registration/; picked on data.generator.seed=1); null = unaligned
+uncovered_loc: 0.0           # LoC of query pixels the warped reference does not cover: 0 = no evidence of change

@@ -2,7 +2,7 @@
 _target_: lcdicd_zoo.models.differencing.detector.PixelDiffDetector
 retrieval: ${retrieval}      # the references in the simultaneous setting (retrieval/: lcd, global); the GT reference alone in gt_viewpoint
 pooling: ${pooling}          # pixel-wise pooling over the maps of the retrieval.top references compared (pooling/: min, mean)
-sigma: 2.0                   # Gaussian smoothing sigma in query pixels (0 = none; picked on data.generator.seed=1)
+sigma: 1.0                   # Gaussian smoothing sigma in query pixels (0 = none; picked on data.generator.seed=1)
 normalize: true              # standardise each image per channel (mean / std) before differencing
 registration: null           # none: the reference as it is (method aligned_diff registers it first)
 uncovered_loc: 0.0           # LoC of query pixels a warped reference does not cover (with a registration only)

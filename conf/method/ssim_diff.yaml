@@ -4,5 +4,5 @@ retrieval: ${retrieval}      # the references in the simultaneous setting (retri
 pooling: ${pooling}          # pixel-wise pooling over the maps of the retrieval.top references compared (pooling/: min, mean)
 sigma: 1.5                   # Gaussian window sigma (Wang et al.: 1.5)
 radius: 5                    # window radius: 11 x 11 (Wang et al.)
-registration: null           # none: unaligned (set to ${registration} to register first)
-uncovered_loc: 0.0           # LoC of uncovered query pixels (with a registration only)
+registration: ${registration}  # register the reference first (conf/registration/; picked on data.generator.seed=1); null = unaligned
+uncovered_loc: 0.0           # LoC of query pixels the warped reference does not cover: 0 = no evidence of change

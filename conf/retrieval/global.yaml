@@ -4,7 +4,7 @@ proposal:                    # the full image as the only part: one descriptor p
   _target_: lcdicd_zoo.proposals.grid.FullImageProposals
 feature: ${feature}          # full image -> vector (conf/feature/)
 n_hypotheses: ${eval.n_hypotheses}  # Y hypotheses returned, best first
-top: 1                       # the best `top` hypotheses are compared with the query, their maps pooled (1 = top-1; up to Y; picked on data.generator.seed=1)
+top: ${eval.n_hypotheses}    # the best `top` hypotheses are compared with the query and their maps pooled (1 = top-1; default all Y, picked on data.generator.seed=1)
 w_full: 1.0                  # the full image's weight (the only part, so the score is its L2 distance)
 w_opr: 0.05                  # unused: there are no other parts
 squared: false               # squared L2 instead of L2 (same order)

@@ -4,7 +4,7 @@ _target_: lcdicd_zoo.models.reference.retrieval.ReferenceRetrieval
 proposal: ${proposal}        # parts of each image (conf/proposal/), as method.lcdicd
 feature: ${feature}          # crops -> vectors (conf/feature/), as method.lcdicd; the map's features are cached and shared with it
 n_hypotheses: ${eval.n_hypotheses}  # Y hypotheses returned (all are scored for LCD recall; the method compares its best `top`)
-top: 1                       # the best `top` hypotheses are compared with the query, their maps pooled (1 = top-1; up to Y; picked on data.generator.seed=1)
+top: ${eval.n_hypotheses}    # the best `top` hypotheses are compared with the query and their maps pooled (1 = top-1; default all Y, picked on data.generator.seed=1)
 w_full: 1.0                  # NBNN weight of the full-image part (as method.lcdicd)
 w_opr: 0.05                  # NBNN weight of each other part (as method.lcdicd: 1/20)
 squared: false               # NBNN on squared L2 instead of plain L2 (as method.lcdicd)

@@ -57,6 +57,6 @@ def require_feature_map(extractor: object, owner: str) -> None:
     if not has_feature_map(extractor):
         raise ConfigError(
             f"{owner}: the feature extractor {type(extractor).__name__} has no spatial feature map "
-            "(feature_map); use a backbone that has one, e.g. feature@backbone=generic_ae or "
-            "feature@backbone=torchvision"
+            "(feature_map); give it a backbone that has one, e.g. feature@method.<name>.backbone=generic_ae "
+            "or feature@method.<name>.backbone=torchvision"
         )

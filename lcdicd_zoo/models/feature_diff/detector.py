@@ -1,9 +1,10 @@
 """``method=feature_diff``: per-location distance between the dense feature maps of query and reference.
 
 ``backbone`` is any feature extractor with a spatial ``feature_map`` (architecture §6.11): the
-generic AE's encoder (``feature@backbone=generic_ae``) or a torchvision backbone with local weights
-(``feature@backbone=torchvision``). Both images go through it in one batch; with ``normalize`` each
-location's feature vector is L2-normalised first; the distance map is resized bilinearly to the query.
+generic AE's encoder (the default) or a torchvision backbone with local weights
+(``feature@method.feature_diff.backbone=torchvision``). Both images go through it in one batch; with
+``normalize`` each location's feature vector is L2-normalised first; the distance map is resized
+bilinearly to the query.
 With a registration, reference pixels the warp leaves uncovered are filled with the query's own
 pixels before encoding (so the border of the warp creates no feature difference), and their LoC is
 ``uncovered_loc`` as for every aligned baseline.

@@ -1,7 +1,7 @@
 """``method=patch_knn``: PatchCore-style — LoC = distance of each query patch to its nearest bank patch.
 
 ``source=map`` (PatchCore as published): at ``prepare`` the patches of every map image, a seeded
-random subset of at most ``max_candidates``, then the greedy coreset of ``bank_size`` patches; no
+random subset of each (``max_candidates`` in all), then the greedy coreset of ``bank_size`` patches; no
 reference is used (``retrieves`` is False). ``source=reference``: the bank is every patch of the
 query's best ``retrieval.top`` references (the shared retrieval step; the GT reference in the GT-viewpoint
 setting) — the union of banks is min-pooling over the references. The patch distance map is resized
@@ -94,26 +94,33 @@ class PatchKNNDetector(ChangeDetector):
             )
 
     def map_bank(self, bench: Benchmark) -> Tensor:
-        """The coreset bank of the map's patches (N, C): seeded candidate subset, then greedy k-center."""
+        """The coreset bank of the map's patches (N, C): a seeded subset of each map image's patches
+        (``ceil(max_candidates / M)`` of each of the ``M`` images, so memory stays bounded), then the
+        greedy k-center coreset of them."""
+        records = bench.by_role("map")
+        if not records or self.bank_size <= 0:
+            return torch.empty(0, 0)
         by_size: dict[tuple[int, int], list[int]] = defaultdict(list)
-        for rec in bench.by_role("map"):
+        for rec in records:
             by_size[(rec.height, rec.width)].append(rec.id)
+        per_image = -(-self.max_candidates // len(records))
+        gen = torch.Generator().manual_seed(self.seed)
         chunks = []
-        ids = [i for group in by_size.values() for i in group]
-        bar = tqdm(total=len(ids), desc="patch_knn bank", unit="img", disable=not self.progress, leave=False)
+        bar = tqdm(
+            total=len(records), desc="patch_knn bank", unit="img", disable=not self.progress, leave=False
+        )
         for group in by_size.values():
             for start in range(0, len(group), self.batch_images):
                 part = group[start : start + self.batch_images]
-                images = torch.stack([to_tensor(bench.load_image(i)) for i in part])
-                chunks.append(self.patches(images)[0].flatten(0, 1).cpu())
+                patches = self.patches(torch.stack([to_tensor(bench.load_image(i)) for i in part]))[0].cpu()
+                n = patches.shape[1]
+                if n > per_image:  # one seeded subset per image, drawn in map order
+                    rows = torch.stack([torch.randperm(n, generator=gen)[:per_image] for _ in part])
+                    patches = torch.gather(patches, 1, rows[..., None].expand(-1, -1, patches.shape[2]))
+                chunks.append(patches.flatten(0, 1))
                 bar.update(len(part))
         bar.close()
-        if not chunks or self.bank_size <= 0:
-            return torch.empty(0, 0)
         candidates = torch.cat(chunks)
-        if candidates.shape[0] > self.max_candidates:
-            gen = torch.Generator().manual_seed(self.seed)
-            candidates = candidates[torch.randperm(candidates.shape[0], generator=gen)[: self.max_candidates]]
         keep = greedy_coreset(candidates, self.bank_size, self.projection_dim, self.seed)
         return candidates[keep].to(self.device)
 

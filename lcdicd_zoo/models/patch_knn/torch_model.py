@@ -70,12 +70,15 @@ def greedy_coreset(
 def nearest_distance(queries: Tensor, bank: Tensor, chunk: int = 4096) -> Tensor:
     """(P,) L2 distance of each query patch (P, C) to its nearest bank patch (K, C); zeros when K = 0.
 
-    Computed ``chunk`` query patches at a time (one ``torch.cdist`` each, exact path).
+    The nearest bank patch is found with one matrix product per ``chunk`` query patches
+    (``|b|² − 2 q·b``), then its distance is recomputed exactly as ``|q − b|``; only at near-ties
+    (float rounding of the product) can a patch get the second-nearest's distance.
     """
     if bank.shape[0] == 0:
         return torch.zeros(queries.shape[0], dtype=queries.dtype, device=queries.device)
-    out = [
-        torch.cdist(q, bank, compute_mode="donot_use_mm_for_euclid_dist").amin(dim=1)
-        for q in queries.split(chunk)
-    ]
+    bank_sq = bank.square().sum(dim=1)
+    out = []
+    for q in queries.split(chunk):  # chunks of query patches, each one matrix product
+        nearest = torch.addmm(bank_sq[None, :], q, bank.T, alpha=-2).argmin(dim=1)
+        out.append((q - bank[nearest]).norm(dim=1))
     return torch.cat(out)

@@ -29,7 +29,8 @@ from lcdicd_zoo.retrieval.database import FeatureDatabase, lcd_search
 class ReferenceRetrieval:
     """NBNN over bags of part features (``proposal`` + ``feature``), the ``n_hypotheses`` best, best first.
 
-    A detector compares the query with the best ``top`` of them (1 = top-1) and pools their maps.
+    A detector compares the query with the best ``top`` of them (1 = top-1; more than Y = all Y) and
+    pools their maps.
     """
 
     def __init__(
@@ -46,8 +47,8 @@ class ReferenceRetrieval:
         cache_features: bool = True,
         progress: bool = True,
     ) -> None:
-        if not 1 <= top <= n_hypotheses:
-            raise ValueError(f"retrieval.top must be in 1 .. n_hypotheses ({n_hypotheses}), got {top}")
+        if top < 1:
+            raise ValueError(f"retrieval.top must be >= 1, got {top}")
         self.proposal, self.feature = proposal, feature
         self.n_hypotheses, self.top = int(n_hypotheses), int(top)
         self.search = {
