@@ -81,7 +81,6 @@ class EvalConfig(Common):
     pooling: Component
     retrieval: Component  # the reference-based baselines' retrieval step (retrieval/)
     registration: Component  # aligned_diff's registration (registration/)
-    backbone: Component  # feature_diff / patch_knn: the dense feature map (a feature/ option)
     index: Component  # how LCD-ICD searches the map (index/)
     method: dict
     methods: Annotated[list[str], Len(1), Custom(_methods)]
