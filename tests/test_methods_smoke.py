@@ -64,8 +64,11 @@ def test_every_method_runs_on_the_tiny_preset(
         "pca_kmeans",
     }
     assert (m["lcd"] is not None) == (retrieves and setting == "simultaneous")
-    if method == "aligned_diff":  # one registration per query (top-1), each counted in metrics.json
-        assert sum(m["diagnostics"]["registration"].values()) == 4
+    if cfg.method[method].get("registration") is not None:
+        # one registration per compared reference (the GT one, or each of the retrieval.top
+        # hypotheses), each counted in metrics.json by outcome
+        per_query = 1 if setting == "gt_viewpoint" else cfg.retrieval.top
+        assert sum(m["diagnostics"]["registration"].values()) == 4 * per_query
     else:
         assert "diagnostics" not in m
     assert (out / "metrics.json").is_file() and (out / "table_b.md").is_file()
