@@ -12,8 +12,8 @@ defaults:
   - model@ae_baseline: ae_baseline   # ae_baseline.* (conf/model/ae_baseline.yaml)
   - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full)
   - feature: generic_ae      # feature/ (generic_ae, thumbnail)
-  - fusion: harmonic         # fusion/ (harmonic, arithmetic)
-  - pooling: min             # pooling/ (min, mean)
+  - fusion: harmonic         # fusion/ (harmonic, arithmetic, geometric, min, max, median, rrf, isr, borda, combsum, combmnz)
+  - pooling: min             # pooling/ (min, mean, score_weighted, top1)
   - retrieval: lcd           # reference-based baselines: how a query's references are found (retrieval/: lcd, global)
   - registration: homography # aligned_diff (and any baseline given registration: ${registration}): registration/
   - index: dense             # index/ (dense: today's cdist matrix; exact: GEMM, same results; faiss_*: approximate)

@@ -3,7 +3,8 @@ features (i.i.d. Gaussian, or ``views`` noisy views per place so that the top-10
 
 Stages, timed per query (medians after :data:`WARMUP` untimed queries; feature extraction excluded):
 ``lcd``, one distance matrix + NBNN + top-Y; ``ranks``, the hypotheses' part ranks from that same
-matrix; ``fusion``, box-space harmonic fusion of the Y hypotheses at the query size + min pooling;
+matrix; ``fusion``, box-space harmonic fusion of the Y hypotheses + min pooling on the query's box grid,
+then one gather to the query size;
 ``icd`` = ``ranks`` + ``fusion``. The stages call what the LCD-ICD detector calls, the map index's
 ``lcd`` and ``ranks`` (docs/architecture.md §6.13); per index also its build time, its memory (the
 index's own arrays plus the stored features it rescores with, an estimate: see ``index_bytes``) and,
@@ -24,7 +25,7 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.fusion.pooling import MinPooling
+from lcdicd_zoo.fusion.pooling import MinPooling, fuse_and_pool
 from lcdicd_zoo.fusion.rank_fusion import HarmonicFusion
 from lcdicd_zoo.proposals.grid import Grid5Proposals
 from lcdicd_zoo.retrieval.database import FeatureDatabase
@@ -145,10 +146,19 @@ def rank_stage(found: Found, index: MapIndex, settings: SpeedSettings) -> Tensor
     return index.ranks(found)
 
 
-def loc_stage(boxes: Tensor, ranks: Tensor, worst_rank: int, settings: SpeedSettings) -> Tensor:
-    """The second ICD stage: the (H, W) LoC map, fused per hypothesis and min-pooled."""
-    loc = HarmonicFusion()(boxes, ranks, settings.height, settings.width, worst_rank=worst_rank)
-    return MinPooling()(loc)
+def loc_stage(boxes: Tensor, found: Found, ranks: Tensor, settings: SpeedSettings) -> Tensor:
+    """The second ICD stage, the detector's own call: the (H, W) LoC map, harmonic-fused and min-pooled
+    on the query's box grid, then gathered to pixels."""
+    return fuse_and_pool(
+        HarmonicFusion(),
+        MinPooling(),
+        boxes,
+        ranks,
+        settings.height,
+        settings.width,
+        worst_rank=found.num_entries,
+        scores=found.hypothesis_scores,
+    )
 
 
 def _timed(fn: Callable[[], object], sync: Callable[[], None]) -> tuple[object, float]:
@@ -217,7 +227,7 @@ def measure_cell(
         for i, q in enumerate(queries):
             found, t_lcd = _timed(partial(lcd_stage, q, index, settings), sync)
             ranks, t_rank = _timed(partial(rank_stage, found, index, settings), sync)
-            _, t_fuse = _timed(partial(loc_stage, boxes, ranks, found.num_entries, settings), sync)
+            _, t_fuse = _timed(partial(loc_stage, boxes, found, ranks, settings), sync)
             tops.append(set(found.hypothesis_ids.tolist()))
             if i >= WARMUP:
                 for stage, t in zip(STAGES, (t_lcd, t_rank, t_fuse, t_rank + t_fuse), strict=True):

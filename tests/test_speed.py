@@ -92,7 +92,7 @@ def test_timed_stages_are_the_detectors_search(distance: str, rank_method: str) 
         index.build(db)
         found = speed.lcd_stage(q, index, settings)
         ranks = speed.rank_stage(found, index, settings)
-        loc = speed.loc_stage(boxes, ranks, found.num_entries, settings)
+        loc = speed.loc_stage(boxes, found, ranks, settings)
         ref = lcd_icd_scores(q, db, n_hypotheses=3, rank_method=rank_method, distance=distance)
         assert torch.equal(found.hypothesis_ids, ref.hypothesis_ids) and torch.equal(ranks, ref.ranks)
 

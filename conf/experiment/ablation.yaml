@@ -1,6 +1,6 @@
 # @package _global_
-# Ablation of LCD-ICD: proposal {grid5, full} x fusion {harmonic, arithmetic} x pooling {min, mean}
-# x feature {generic_ae, thumbnail} — 16 jobs on the same benchmark, databases and protocol. At the end
+# Ablation of LCD-ICD: proposal {grid5, full} x fusion {11 rules, conf/fusion/} x pooling {4, conf/pooling/}
+# x feature {generic_ae, thumbnail} — 176 jobs on the same benchmark, databases and protocol. At the end
 # the ComparisonCallback writes ablation.md / ablation.csv into the sweep folder (rows configurations;
 # columns top-X at both thresholds, LCD recall@1, ms per query).
 #   python -m lcdicd_zoo eval +experiment=ablation
@@ -15,8 +15,8 @@ hydra:
   sweeper:
     params:
       proposal: grid5,full
-      fusion: harmonic,arithmetic
-      pooling: min,mean
+      fusion: harmonic,arithmetic,geometric,min,max,median,rrf,isr,borda,combsum,combmnz
+      pooling: min,mean,score_weighted,top1
       feature: generic_ae,thumbnail
   sweep:
     subdir: ${hydra.job.num}  # one folder per configuration (its config is in metrics.json)

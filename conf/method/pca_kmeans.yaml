@@ -1,7 +1,7 @@
 # Celik 2009: PCA of h x h blocks of the difference image, k-means (k = 2) on each pixel's projected neighbourhood, soft score.
 _target_: lcdicd_zoo.models.differencing.detector.PCAKMeansDetector
 retrieval: ${retrieval}      # the references in the simultaneous setting (retrieval/: lcd, global); the GT reference alone in gt_viewpoint
-pooling: ${pooling}          # pixel-wise pooling over the maps of the retrieval.top references compared (pooling/: min, mean)
+pooling: ${pooling}          # pixel-wise pooling over the maps of the retrieval.top references compared (pooling/: min, mean, score_weighted, top1)
 block: 9                     # h: block and neighbourhood side in pixels (picked on data.generator.seed=1)
 n_components: 3              # S: leading eigenvectors kept
 iterations: 30               # k-means (Lloyd) iteration budget

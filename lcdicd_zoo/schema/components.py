@@ -162,6 +162,22 @@ class NoArguments:
     _target_: str
 
 
+@dataclass
+class RRFFusion:
+    """``conf/fusion/rrf.yaml``."""
+
+    _target_: str
+    k: Weight = 60.0
+
+
+@dataclass
+class ScoreWeightedPooling:
+    """``conf/pooling/score_weighted.yaml``."""
+
+    _target_: str
+    temperature: Annotated[float, Min(0, open=True)] = 0.1
+
+
 BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.models.generic_ae.trainable.GenericAETrainable": GenericAEModel,
     "lcdicd_zoo.models.ae_baseline.trainable.AEBaselineTrainable": AEBaselineModel,
@@ -175,8 +191,19 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.proposals.grid.FullImageProposals": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.HarmonicFusion": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.ArithmeticFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.GeometricFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.MinFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.MaxFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.MedianFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.RRFFusion": RRFFusion,
+    "lcdicd_zoo.fusion.rank_fusion.ISRFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.BordaFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.CombSUMFusion": NoArguments,
+    "lcdicd_zoo.fusion.rank_fusion.CombMNZFusion": NoArguments,
     "lcdicd_zoo.fusion.pooling.MinPooling": NoArguments,
     "lcdicd_zoo.fusion.pooling.MeanPooling": NoArguments,
+    "lcdicd_zoo.fusion.pooling.ScoreWeightedPooling": ScoreWeightedPooling,
+    "lcdicd_zoo.fusion.pooling.Top1Pooling": NoArguments,
 }
 
 

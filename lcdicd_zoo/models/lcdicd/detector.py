@@ -20,6 +20,7 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.fusion.pooling import fuse_and_pool
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, prepare_map_index
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.retrieval.index import DenseIndex, MapIndex, NBNNWeights
@@ -129,7 +130,17 @@ class LCDICDDetector(ChangeDetector):
         )
         t2 = time.perf_counter()
         ranks = self.index.ranks(found)  # reuses LCD's distances (or kNN lists)
-        loc = self.pooling(self.fusion(boxes, ranks, h, w, worst_rank=found.num_entries))
+        # fused and pooled on the query's box grid, then one gather to pixels (docs/architecture.md §6.6)
+        loc = fuse_and_pool(
+            self.fusion,
+            self.pooling,
+            boxes,
+            ranks,
+            h,
+            w,
+            worst_rank=found.num_entries,
+            scores=found.hypothesis_scores,
+        )
         t3 = time.perf_counter()
         return Prediction(
             loc=loc.float().cpu(),

@@ -102,7 +102,7 @@ class ReferenceDetector(ChangeDetector):
             if covered is not None:
                 loc = torch.where(covered, loc, torch.full_like(loc, self.uncovered_loc))
             maps.append(loc)
-        loc = self.pooling(torch.stack(maps))
+        loc = self.pooling(torch.stack(maps), None if scores is None else scores[: len(maps)])
         t2 = time.perf_counter()
         timings = {"retrieval": t1 - t0, "load_reference": t_load, "compare": t2 - t1 - t_load - t_register}
         if self.registration is not None:
