@@ -13,6 +13,7 @@ leaderboard:
   settings: [simultaneous, gt_viewpoint]  # one eval run per setting, every card's method in each
   sort_by: [20, 0.5]         # rows sorted by top-X accuracy at (X, theta), best first
   write_index: null          # rewrite <root>/README.md and <root>/leaderboard.png: null = only when the run's data is the cards' own benchmark
+  write_cards: null          # rewrite every card's metafile Results (one per setting) and README results from these runs: null = as write_index
 
 eval:
   n_overlays: 2              # fewer overlays: each holds every card's LoC map

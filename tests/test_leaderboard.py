@@ -35,6 +35,8 @@ def test_leaderboard_runs_cards_together_in_both_settings(tmp_path: Path) -> Non
     )  # fmt: skip
     assert r.returncode == 0, r.stderr[-3000:]
     assert (root / "README.md").read_text() == before and not (root / "leaderboard.png").exists()
+    oracle = "oracle/metafile.yml"
+    assert (root / oracle).read_bytes() == (ROOT / "baselines" / oracle).read_bytes()  # cards untouched too
     runs = {s: json.loads((out / s / "metrics.json").read_text()) for s in ("simultaneous", "gt_viewpoint")}
     for setting, metrics in runs.items():
         assert metrics["protocol"]["setting"] == setting and list(metrics["methods"]) == [
@@ -68,3 +70,40 @@ def test_leaderboard_runs_cards_together_in_both_settings(tmp_path: Path) -> Non
     assert written.count(INDEX_START) == 1 and written.count(INDEX_END) == 1
     assert "gt_viewpoint setting" in written and "![leaderboard](leaderboard.png)" in written
     assert written.startswith(before.split("<!-- index:start")[0])  # the hand-written head is kept
+
+
+def test_cards_are_written_from_the_leaderboard_runs(tmp_path: Path) -> None:
+    """``write_cards``: one Results entry per setting with that run's numbers, the leaderboard command
+    (without ``cache_dir``), the method's own seconds summed over the runs (2 + 3 + 1 + 0.5 per run,
+    two runs = 13.0), and a README block with one table per setting."""
+    import yaml
+
+    from lcdicd_zoo.commands.leaderboard import leaderboard_command, write_cards
+    from lcdicd_zoo.zoo import RESULTS_START
+
+    root = tmp_path / "baselines"
+    shutil.copytree(ROOT / "baselines", root)
+    (card,) = load_cards(root, ["random"])
+
+    def run(setting: str, auroc: float) -> dict:
+        method = {
+            "topx": {"mode": "coverage", "accuracy": {"20": {"0.5": 12.5}}},
+            "lcd": None,
+            "pixels": {"auroc": auroc, "ap": 0.1},
+            "timings": {"prepare_s": 2.0, "image_load_s": 3.0, "predict_s": 1.0, "protocol_s": 0.5,
+                        "predict_ms_per_query": 4.0},
+        }  # fmt: skip
+        env = {"cpu_count": 2, "processor": "cpu", "machine": "x86_64", "cuda": None, "packages": {}}
+        protocol = {"setting": setting, "db_size": 100, "n_hypotheses": 10, "cell_px": 10, "mode": "coverage"}
+        return {"methods": {"random": method}, "environment": env, "protocol": protocol,
+                "benchmark": {"name": "b", "n_queries": 4, "n_objects": 9}}  # fmt: skip
+
+    command = leaderboard_command(["cache_dir=/tmp/c", "data=synthetic_tiny"])
+    assert command == "python -m lcdicd_zoo leaderboard data=synthetic_tiny"
+    write_cards([card], [run("simultaneous", 0.5), run("gt_viewpoint", 0.75)], command)
+    model = yaml.safe_load((root / "random" / "metafile.yml").read_text())["Models"][0]
+    assert [r["Protocol"]["setting"] for r in model["Results"]] == ["simultaneous", "gt_viewpoint"]
+    assert [r["Metrics"]["pixel AUROC"] for r in model["Results"]] == [0.5, 0.75]
+    assert model["Metadata"]["Command"] == command and model["Metadata"]["Run time (s)"] == 13.0
+    block = (root / "random" / "README.md").read_text().split(RESULTS_START)[1]
+    assert "simultaneous setting" in block and "gt_viewpoint setting" in block

@@ -4,7 +4,8 @@ Each card's method is composed from the card's own experiment (``+experiment=zoo
 run's overrides and resolved there, so it is exactly the card's config; then all of them run in one
 eval per setting — same benchmark, queries, per-query databases and top-X cut — under the card's
 name. Writes ``<setting>/`` (every eval output), ``leaderboard.md/.csv/.json``, ``leaderboard.png``
-and, when ``leaderboard.write_index`` allows, the index ``baselines/README.md`` and its figure.
+and, when ``leaderboard.write_index`` allows, the index ``baselines/README.md`` and its figure; when
+``leaderboard.write_cards`` allows, every card's results (one entry per setting, from the same runs).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from lcdicd_zoo.commands.eval import run as run_eval
 from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.zoo import Card, load_cards
+from lcdicd_zoo.zoo import Card, load_cards, update_card
 from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, write_index
 
 
@@ -60,12 +61,30 @@ def card_methods(cards: list[Card], overrides: list[str]) -> dict[str, dict[str,
     return nodes
 
 
-def should_write_index(cfg: DictConfig, cards: list[Card]) -> bool:
-    """``leaderboard.write_index``; null = the run's data is the data the cards' own experiment composes."""
-    if cfg.leaderboard.write_index is not None:
-        return bool(cfg.leaderboard.write_index)
+def should_write(flag: bool | None, cfg: DictConfig, cards: list[Card]) -> bool:
+    """``leaderboard.write_index`` / ``write_cards``; null = the run's data is the data the cards' own
+    experiment composes."""
+    if flag is not None:
+        return bool(flag)
     own = compose_eval([f"+experiment={cards[0].experiment}"]).data
     return OmegaConf.to_container(own, resolve=True) == OmegaConf.to_container(cfg.data, resolve=True)
+
+
+def leaderboard_command(overrides: list[str]) -> str:
+    """The command that reproduces the runs (overrides that change no number, e.g. ``cache_dir``, dropped)."""
+    kept = [o for o in overrides if o.lstrip("+~").split("=")[0] not in ("cache_dir", "eval.progress")]
+    return " ".join(["python", "-m", "lcdicd_zoo", "leaderboard", *kept])
+
+
+def write_cards(cards: list[Card], runs: list[dict[str, Any]], command: str) -> None:
+    """Each card's results from the leaderboard's runs (one Results entry per setting); its run time is
+    its own method's (prepare + image loading + predict + protocol, summed over the settings)."""
+    for card in cards:
+        name = card.model["Name"]
+        keys = ("prepare_s", "image_load_s", "predict_s", "protocol_s")
+        seconds = sum(float(r["methods"][name]["timings"].get(k, 0.0)) for r in runs for k in keys)
+        update_card(card, runs, command, seconds)
+        print(f"{card.name}: {card.folder / 'metafile.yml'} updated")
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
@@ -97,7 +116,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     figure = plot_leaderboard(runs, sort_by, out / "leaderboard.png")
     for t in tables:
         print(t.to_markdown(), end="\n\n")
-    if should_write_index(cfg, cards):
+    if should_write(cfg.leaderboard.write_index, cfg, cards):
         shutil.copyfile(figure, root / "leaderboard.png")
         env = next(iter(runs.values()))["environment"]
         seconds = sum(float(r["eval_s"]) for r in runs.values())
@@ -109,5 +128,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         )
         linked = [leaderboard_table(runs[s], by_name, sort_by, links=True) for s in settings]
         print(f"index: {write_index(root, linked, 'leaderboard.png', footer)}")
+    if should_write(cfg.leaderboard.write_cards, cfg, cards):
+        write_cards(cards, [runs[s] for s in settings], leaderboard_command(run_overrides()))
     print(f"leaderboard: {out / 'leaderboard.md'}")
     return {"runs": runs, "tables": [t.to_json() for t in tables]}

@@ -8,6 +8,7 @@ from omegaconf import DictConfig
 
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.zoo import load_cards, run_card, update_card
+from lcdicd_zoo.zoo.cards import eval_command
 
 
 def run(cfg: DictConfig) -> list[str]:
@@ -18,7 +19,7 @@ def run(cfg: DictConfig) -> list[str]:
     cards = load_cards(root, names)
     for card in cards:
         metrics = run_card(card, overrides, Path(cfg.output_dir) / card.name)
-        update_card(card, metrics, overrides)
+        update_card(card, [metrics], " ".join(eval_command(card, overrides)), float(metrics["eval_s"]))
         print(f"{card.name}: {card.folder / 'metafile.yml'} updated")
     print(
         f"index: `python -m lcdicd_zoo leaderboard` rewrites {root / 'README.md'} from one run of all cards"

@@ -13,6 +13,7 @@ import json
 import logging
 import subprocess
 import sys
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -101,36 +102,44 @@ def _metrics_of(method: dict[str, Any]) -> dict[str, float]:
     return out
 
 
-def update_card(card: Card, metrics: dict[str, Any], overrides: list[str]) -> None:
-    """Rewrite the card's metafile Results / Metadata and README results block from ``metrics``."""
-    name = card.model["Name"]
-    if name not in metrics["methods"]:
-        raise UserError(
-            f"zoo: card {card.name}: its run has no method {name!r} (methods: {list(metrics['methods'])})"
-        )
-    method = metrics["methods"][name]
-    env = metrics["environment"]
+PROTOCOL_KEYS = ("setting", "db_size", "n_hypotheses", "cell_px", "mode")
+
+
+def _results_entry(metrics: Mapping[str, Any], name: str) -> dict[str, Any]:
     bench = metrics["benchmark"]
+    return {
+        "Task": "Image Change Detection",
+        "Dataset": f"{bench['name']} ({bench['n_queries']} queries, {bench['n_objects']} objects)",
+        "Protocol": {k: metrics["protocol"][k] for k in PROTOCOL_KEYS},
+        "Metrics": _metrics_of(metrics["methods"][name]),
+    }
+
+
+def update_card(card: Card, runs: Sequence[Mapping[str, Any]], command: str, run_time_s: float) -> None:
+    """Rewrite the card's metafile Results / Metadata and README results block from eval runs.
+
+    ``runs``: the ``metrics.json`` of each run holding the card's method (``zoo``: the card's own run;
+    ``leaderboard``: one per setting), one Results entry each; ``command`` reproduces them.
+    """
+    name = card.model["Name"]
+    for metrics in runs:
+        if name not in metrics["methods"]:
+            raise UserError(
+                f"zoo: card {card.name}: its run has no method {name!r} (methods: {list(metrics['methods'])})"
+            )
+    timings = runs[0]["methods"][name]["timings"]
+    env = runs[0]["environment"]
     card.model["Metadata"] = {
         **(card.model.get("Metadata") or {}),
         "Hardware": f"{env['cpu_count']} x {env['processor'] or env['machine']}"
         + (f", {env['cuda']}" if env["cuda"] else ""),
-        "Run time (s)": round(float(metrics["eval_s"]), 1),
-        "Prepare time (s)": round(float(method["timings"]["prepare_s"]), 2),
-        "Predict time (ms/query)": round(float(method["timings"]["predict_ms_per_query"]), 2),
-        "Command": " ".join(eval_command(card, overrides)),
+        "Run time (s)": round(float(run_time_s), 1),
+        "Prepare time (s)": round(float(timings["prepare_s"]), 2),
+        "Predict time (ms/query)": round(float(timings["predict_ms_per_query"]), 2),
+        "Command": command,
         "Packages": {k: v for k, v in env["packages"].items() if k in ("lcdicd_zoo", "torch", "lightning")},
     }
-    card.model["Results"] = [
-        {
-            "Task": "Image Change Detection",
-            "Dataset": f"{bench['name']} ({bench['n_queries']} queries, {bench['n_objects']} objects)",
-            "Protocol": {
-                k: metrics["protocol"][k] for k in ("setting", "db_size", "n_hypotheses", "cell_px", "mode")
-            },
-            "Metrics": _metrics_of(method),
-        }
-    ]
+    card.model["Results"] = [_results_entry(metrics, name) for metrics in runs]
     (card.folder / "metafile.yml").write_text(
         yaml.safe_dump(card.meta, sort_keys=False, allow_unicode=True), encoding="utf-8"
     )
@@ -146,17 +155,15 @@ def update_card(card: Card, metrics: dict[str, Any], overrides: list[str]) -> No
 
 
 def results_block(card: Card) -> str:
-    res = card.model["Results"][0]
     meta = card.model["Metadata"]
-    table = Table(res["Dataset"], ["metric", "value"], [[k, v] for k, v in res["Metrics"].items()])
-    return "\n".join(
-        [
-            RESULTS_START,
-            "",
-            table.to_markdown(),
-            "",
-            f"Command: `{meta['Command']}`; hardware: {meta['Hardware']}; run time {meta['Run time (s)']} s.",
-            "",
-            RESULTS_END,
-        ]
-    )
+    lines = [RESULTS_START, ""]
+    for res in card.model["Results"]:
+        title = f"{res['Dataset']}, {res['Protocol']['setting']} setting"
+        table = Table(title, ["metric", "value"], [[k, v] for k, v in res["Metrics"].items()])
+        lines += [table.to_markdown(), ""]
+    lines += [
+        f"Command: `{meta['Command']}`; hardware: {meta['Hardware']}; run time {meta['Run time (s)']} s.",
+        "",
+        RESULTS_END,
+    ]
+    return "\n".join(lines)
