@@ -186,7 +186,7 @@ def test_missing_model_names_the_train_command_and_checkpoints_are_checked(
 
 
 def test_trainer_max_epochs_is_refused_with_the_model_key(tiny_benchmark, tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match=r"set generic_ae.max_epochs / ae_baseline.max_epochs"):
+    with pytest.raises(ConfigError, match=r"set generic_ae.max_epochs / ae_baseline.budget"):
         fit_and_publish(small_model(), tiny_benchmark, context(tmp_path, max_epochs=2), tmp_path / "r")
     with pytest.raises(ConfigError, match=r"trainer.logger is set by lcdicd_zoo itself"):
         fit_and_publish(small_model(), tiny_benchmark, context(tmp_path, logger=False), tmp_path / "r")
@@ -203,7 +203,5 @@ def test_bad_trainer_keys_fail_before_any_work(tmp_path: Path) -> None:
              f"hydra.run.dir={tmp_path}/r", f"data.cache_dir={tmp_path}/cache"],
             cwd=tmp_path, capture_output=True, text=True, timeout=120,
         )  # fmt: skip
-        assert r.returncode == 2 and "set generic_ae.max_epochs / ae_baseline.max_epochs" in r.stderr, (
-            r.stderr
-        )
+        assert r.returncode == 2 and "set generic_ae.max_epochs / ae_baseline.budget" in r.stderr, r.stderr
         assert "Traceback" not in r.stderr and not (tmp_path / "cache").exists()

@@ -25,7 +25,7 @@ FAST = [
     "eval.progress=false",
     "generic_ae.max_epochs=1",
     "ae_baseline.k=2",
-    "ae_baseline.max_epochs=1",
+    "ae_baseline.budget.epochs=1",
     "method.patch_knn.bank_size=256",
     "method.patch_knn.max_candidates=5000",
 ]

@@ -23,9 +23,13 @@ from lcdicd_zoo.training import cache_entry, fit_and_publish
 
 GENERIC = ["generic_ae.module.net.channels=[16,8,8]", "generic_ae.module.net.input_size=[32,32]",
            "generic_ae.batch_size=4", "generic_ae.max_epochs=4"]  # fmt: skip
-BASELINE = ["model=ae_baseline", "ae_baseline.k=2", "ae_baseline.max_epochs=3", "ae_baseline.batch_size=4",
+BASELINE = ["model=ae_baseline", "ae_baseline.k=2", "ae_baseline.budget.epochs=3", "ae_baseline.batch_size=4",
             "ae_baseline.module.net.channels=[16,8,8]", "ae_baseline.module.net.input_size=[32,32]",
             "ae_baseline.kmeans.n_init=1"]  # fmt: skip
+#: a budget in optimiser steps with the shared init and the converge rule's state in the checkpoint
+STEPS = [*BASELINE, "ae_baseline.budget.kind=converge", "ae_baseline.budget.steps=9",
+         "ae_baseline.budget.window=2", "ae_baseline.budget.patience=2", "ae_baseline.init=shared",
+         "ae_baseline.shared_budget.epochs=1"]  # fmt: skip
 
 
 class Killed(RuntimeError):
@@ -52,16 +56,20 @@ def _weights(folder: Path) -> dict[str, dict[str, torch.Tensor]]:
 
 
 @pytest.mark.parametrize(
-    ("overrides", "kill_at"), [(GENERIC, 2), (BASELINE, 5)], ids=["generic_ae", "ae_baseline"]
+    ("overrides", "kill_at"),
+    [(GENERIC, 2), (BASELINE, 5), (STEPS, 4)],
+    ids=["generic_ae", "ae_baseline", "ae_baseline_converge_shared"],
 )
 def test_a_killed_fit_resumes_to_the_uninterrupted_weights(
     tiny_benchmark, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caplog, overrides, kill_at
 ) -> None:
     """generic_ae: 4 epochs, killed at the end of epoch 1 (its resume.ckpt holds epoch 0: the checkpoint
     callback runs last), resumed at epoch 1. ae_baseline: 2 AEs x 3 epochs, killed in the 2nd AE's 2nd
-    epoch: the 1st AE resumes at its end (nothing left to train), the 2nd from its epoch 0."""
+    epoch: the 1st AE resumes at its end (nothing left to train), the 2nd from its epoch 0.
+    ae_baseline_converge_shared: the shared AE (1 epoch, its own entry, published before the kill), then
+    2 AEs of at most 9 steps, killed at the process's 4th epoch end; the stopping rule's state resumes too."""
     cfg = compose("train", overrides)
-    name = "ae_baseline" if overrides is BASELINE else "generic_ae"
+    name = "generic_ae" if overrides is GENERIC else "ae_baseline"
     trainer = {**to_plain(cfg.trainer), "enable_progress_bar": False}
 
     def context(cache: str) -> RunContext:

@@ -63,3 +63,13 @@ def test_zoo_command_rewrites_cards_from_runs(tmp_path: Path) -> None:
         ROOT / "baselines" / "README.md"
     ).read_bytes()  # the leaderboard's
     assert "python -m lcdicd_zoo leaderboard" in r.stdout
+
+
+def test_a_sweep_card_is_left_to_its_sweep(tmp_path: Path) -> None:
+    """A metafile with ``Sweep:`` (Table A's card) is neither rerun by ``zoo`` nor in the leaderboard."""
+    for name, extra in (("plain", {}), ("table", {"Sweep": "paper_table_a"})):
+        (tmp_path / name).mkdir()
+        meta = {**extra, "Models": [{"Name": "ae_baseline", "Config": f"conf/experiment/zoo_{name}.yaml"}]}
+        (tmp_path / name / "metafile.yml").write_text(yaml.safe_dump(meta))
+    assert [c.name for c in load_cards(tmp_path)] == ["plain"]
+    assert "table_a" not in {c.name for c in CARDS}

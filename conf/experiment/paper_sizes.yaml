@@ -17,4 +17,7 @@ ae_baseline:
   module:
     net:
       input_size: [128, 128] # paper: 128x128
-  max_epochs: 50             # the defaults (12) are sized for the 10-minute CPU budget
+  budget:
+    kind: epochs             # the paper's: passes over each cluster
+    epochs: 50               # the defaults are sized for the main job's CPU budget
+  init: scratch              # the paper's: every cluster AE from a fresh network

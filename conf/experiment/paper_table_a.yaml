@@ -4,7 +4,7 @@
 #   python -m lcdicd_zoo eval +experiment=paper_table_a
 # Runs as a Hydra multirun (one job per column, trained first if missing); at the end the
 # TableACallback writes table_a.md / table_a.csv into the sweep folder from the jobs' metrics.json.
-# Quick check: python -m lcdicd_zoo eval +experiment=paper_table_a data=synthetic_tiny eval.db_size=all ae_baseline.max_epochs=1
+# Quick check: python -m lcdicd_zoo eval +experiment=paper_table_a data=synthetic_tiny eval.db_size=all ae_baseline.budget.epochs=1
 defaults:
   - override /data: synthetic
 

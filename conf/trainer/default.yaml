@@ -1,10 +1,10 @@
 # Lightning Trainer settings for every model that trains (train command, and eval's train-if-missing).
 # Every key goes to lightning.Trainer unchanged; add any other Trainer argument with +trainer.<key>=...
-# The epoch budget is the model's (generic_ae.max_epochs, ae_baseline.max_epochs), not a Trainer key.
+# The epoch budget is the model's (generic_ae.max_epochs, ae_baseline.budget), not a Trainer key.
 accelerator: cpu             # cpu | gpu | auto
 devices: 1                   # number of devices; >1 runs Lightning's DDP (strategy below)
 strategy: auto               # auto | ddp | ddp_spawn | ...
-max_epochs: null             # leave null: the epoch budget is the model's (generic_ae.max_epochs, ae_baseline.max_epochs)
+max_epochs: null             # leave null: the epoch budget is the model's (generic_ae.max_epochs, ae_baseline.budget)
 precision: 32-true           # 32-true | 16-mixed | bf16-mixed
 fast_dev_run: false          # true: one batch per loop, nothing cached or exported (a smoke test)
 deterministic: true          # deterministic kernels: same seed, same weights on CPU

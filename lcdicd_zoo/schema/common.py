@@ -122,7 +122,7 @@ class Trainer:
         if node.get("max_epochs") is not None:
             raise ConfigError(
                 "trainer.max_epochs: the epoch budget belongs to the model (its LR schedule is annealed over "
-                "it); set generic_ae.max_epochs / ae_baseline.max_epochs instead"
+                "it); set generic_ae.max_epochs / ae_baseline.budget instead"
             )
         clash = sorted(set(node) & set(RESERVED))
         if clash:

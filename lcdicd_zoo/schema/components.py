@@ -82,6 +82,18 @@ class KMeans:
 
 
 @dataclass
+class TrainingBudget:
+    """``ae_baseline.budget`` / ``shared_budget`` (``lcdicd_zoo.training.budget.Budget``)."""
+
+    kind: Literal["epochs", "steps", "converge"]
+    epochs: PositiveInt = 12
+    steps: PositiveInt = 300
+    patience: PositiveInt = 3
+    window: PositiveInt = 10
+    min_delta: Annotated[float, Min(0), Max(1, open=True)] = 0.01
+
+
+@dataclass
 class AEBaselineModel:
     """``conf/model/ae_baseline.yaml``."""
 
@@ -93,8 +105,10 @@ class AEBaselineModel:
     descriptor: Descriptor
     kmeans: KMeans
     module: AEModule
-    max_epochs: PositiveInt
+    budget: TrainingBudget
     batch_size: PositiveInt
+    init: Literal["scratch", "shared"] = "scratch"
+    shared_budget: TrainingBudget | None = None
     generic_ae: Any = None
     num_workers: NonNegativeInt = 0
     inner_progress: bool = False

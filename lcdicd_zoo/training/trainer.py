@@ -1,7 +1,7 @@
 """One way to build a Lightning Trainer from the ``trainer`` config group, and one way to run a fit.
 
 Every key of ``trainer`` is passed to ``lightning.Trainer`` unchanged. The epoch budget is the
-model's own (``generic_ae.max_epochs``, ``ae_baseline.max_epochs``: its LR schedule is annealed over
+model's own (``generic_ae.max_epochs``, ``ae_baseline.budget``: its LR schedule is annealed over
 it), so ``trainer.max_epochs`` must stay null; any other value is refused, like the keys we set
 ourselves: a CSV logger (and TensorBoard when installed), a ModelCheckpoint with ``last.ckpt``, and
 ``default_root_dir``. Commands call :func:`trainer_kwargs` before any work, so a bad key fails first.
@@ -28,13 +28,15 @@ from torch.utils.data import DataLoader
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.training.resume import RESUME, RandomStateCheckpoint, resume_checkpoint
 
-RESERVED = ("logger", "callbacks", "default_root_dir", "enable_checkpointing", "max_epochs")
+RESERVED = ("logger", "callbacks", "default_root_dir", "enable_checkpointing", "max_epochs", "max_steps")
 log = logging.getLogger(__name__)
 
 QUIET_LOGGERS = ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.seed")
 
 
 def trainer_kwargs(trainer_cfg: Mapping[str, Any], max_epochs: int) -> dict[str, Any]:
+    """The Trainer's keyword arguments: the config's, plus the model's epoch budget. ``max_steps`` is
+    reserved too: a budget in steps is a stopping callback (:mod:`lcdicd_zoo.training.budget`)."""
     kwargs = dict(trainer_cfg)
     if kwargs.get("max_epochs", 0) is None:  # the config's placeholder: the model's budget applies
         del kwargs["max_epochs"]
@@ -42,7 +44,7 @@ def trainer_kwargs(trainer_cfg: Mapping[str, Any], max_epochs: int) -> dict[str,
     if clash == ["max_epochs"]:
         raise ConfigError(
             "trainer.max_epochs: the epoch budget belongs to the model (its LR schedule is annealed over "
-            "it); set generic_ae.max_epochs / ae_baseline.max_epochs instead"
+            "it); set generic_ae.max_epochs / ae_baseline.budget instead"
         )
     if clash:
         raise ConfigError(
@@ -61,21 +63,29 @@ def build_trainer(
     progress: bool | None = None,
     checkpoint_dir: Path | None = None,
     generators: Sequence[torch.Generator] = (),
+    lean: bool = False,
+    callbacks: Sequence[L.Callback] = (),
 ) -> L.Trainer:
     """``progress=False`` (one of many small fits) also hides the model summary unless the config sets it.
     Checkpoints go to ``checkpoint_dir`` (default ``root_dir/checkpoints``); they hold the random states
     of the global generators and of ``generators`` (the train loader's own), so a resumed fit draws the
-    same shuffles as an uninterrupted one."""
+    same shuffles as an uninterrupted one.
+
+    ``lean=True`` (one of many small fits: a cluster AE) keeps only what resuming needs: no logger (the
+    caller records what it needs, e.g. the final loss) and ``resume.ckpt`` alone, without the best /
+    ``last.ckpt`` pair. ``callbacks`` are added before the checkpoint callbacks (a stopping rule)."""
     kwargs = trainer_kwargs(trainer_cfg, max_epochs)
     if progress is not None:
         kwargs["enable_progress_bar"] = progress
         if not progress:
             kwargs.setdefault("enable_model_summary", False)
     root_dir.mkdir(parents=True, exist_ok=True)
-    loggers: list = [CSVLogger(save_dir=str(root_dir), name="logs")]
-    if importlib.util.find_spec("tensorboard") is not None:
-        loggers.append(TensorBoardLogger(save_dir=str(root_dir), name="tensorboard"))
-    checkpoint = ModelCheckpoint(
+    loggers: list | bool = False
+    if not lean:
+        loggers = [CSVLogger(save_dir=str(root_dir), name="logs")]
+        if importlib.util.find_spec("tensorboard") is not None:
+            loggers.append(TensorBoardLogger(save_dir=str(root_dir), name="tensorboard"))
+    best = ModelCheckpoint(
         dirpath=str(checkpoint_dir or root_dir / "checkpoints"),
         filename="epoch{epoch:03d}",
         auto_insert_metric_name=False,
@@ -94,7 +104,7 @@ def build_trainer(
     return L.Trainer(
         default_root_dir=str(root_dir),
         logger=loggers,
-        callbacks=[RandomStateCheckpoint(generators), checkpoint, resume],
+        callbacks=[RandomStateCheckpoint(generators), *callbacks, *([] if lean else [best]), resume],
         enable_checkpointing=True,
         **kwargs,
     )
@@ -109,10 +119,13 @@ def fit(
     max_epochs: int,
     progress: bool | None = None,
     checkpoint_dir: Path | None = None,
+    lean: bool = False,
+    callbacks: Sequence[L.Callback] = (),
 ) -> tuple[L.Trainer, float]:
     """One Lightning fit with the project's trainer; returns the trainer and the fit's seconds.
 
     With a ``resume.ckpt`` in ``checkpoint_dir`` (a killed run's) the fit resumes from it.
+    ``lean`` and ``callbacks``: as in :func:`build_trainer`.
     """
     monitor = "val/loss" if val_loader is not None else "train/loss"
     # One of many small fits (a cluster's AE): keep Lightning's per-fit banner (devices, tips) quiet.
@@ -125,6 +138,7 @@ def fit(
             trainer_cfg, run_dir, max_epochs, monitor=monitor, progress=progress,
             checkpoint_dir=checkpoint_dir,
             generators=[g for g in (getattr(train_loader, "generator", None),) if g is not None],
+            lean=lean, callbacks=callbacks,
         )  # fmt: skip
         resume = resume_checkpoint(checkpoint_dir) if not trainer_cfg.get("fast_dev_run") else None
         if resume is not None:

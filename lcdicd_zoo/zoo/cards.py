@@ -4,7 +4,9 @@ A card's ``metafile.yml`` (model-index style) names its ``Config`` (an experimen
 ``conf/experiment/``). ``python -m lcdicd_zoo zoo`` reruns each card's eval in a subprocess, then
 rewrites the card's ``Results`` and ``Metadata`` from that run's ``metrics.json`` and the results block
 of the card's README — so every number in a card comes from a run. The index ``baselines/README.md``
-is the leaderboard's (:mod:`lcdicd_zoo.zoo.leaderboard`).
+is the leaderboard's (:mod:`lcdicd_zoo.zoo.leaderboard`). A metafile with a top-level ``Sweep:`` (the
+experiment of a Hydra multirun, e.g. ``baselines/table_a/``: one table over several jobs) is a sweep
+card: its numbers come from the sweep's own table, and neither ``zoo`` nor the leaderboard reruns it.
 """
 
 from __future__ import annotations
@@ -58,6 +60,8 @@ def load_cards(root: Path, names: list[str] | None = None) -> list[Card]:
         meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
         if not isinstance(meta, dict) or not meta.get("Models"):
             raise UserError(f"{meta_path}: expected a model-index file with a non-empty 'Models' list")
+        if meta.get("Sweep"):  # a sweep card (Table A): written from its sweep's table, not rerun here
+            continue
         cards.append(Card(meta_path.parent.name, meta_path.parent, meta))
     if names is not None:
         known = {c.name for c in cards}

@@ -1,7 +1,9 @@
 """The AE baseline as the model cache trains it: k-means over the map's references, one AE per cluster.
 
 A cluster with fewer images than ``batch_size`` trains on one smaller batch per epoch (every image is
-seen once per epoch); the number of optimiser steps per epoch is ceil(n / batch_size).
+seen once per epoch); the number of optimiser steps per epoch is ceil(n / batch_size). The budget
+(``budget.kind``) is epochs per cluster (so a small cluster gets fewer steps), optimiser steps per
+cluster (the same for every k), or until the training loss settles (:mod:`lcdicd_zoo.training.budget`).
 """
 
 from __future__ import annotations
@@ -14,13 +16,13 @@ import lightning as L
 import numpy as np
 import torch
 from hydra.utils import instantiate
-from omegaconf import DictConfig
-from torch.utils.data import DataLoader
+from omegaconf import DictConfig, OmegaConf
+from torch.utils.data import DataLoader, Dataset
 from tqdm.auto import tqdm
 
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
-from lcdicd_zoo.data.datamodule import ImageDataset, collate_samples
+from lcdicd_zoo.data.datamodule import collate_samples
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import ConfigError, UserError
@@ -29,12 +31,46 @@ from lcdicd_zoo.models.ae_baseline.clustering import DESCRIPTORS, describe, fit_
 from lcdicd_zoo.models.ae_baseline.torch_model import ClusteredAutoencoders
 from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
-from lcdicd_zoo.models.generic_ae.trainable import GenericAETrainable
+from lcdicd_zoo.models.generic_ae.trainable import WEIGHTS, GenericAETrainable
 from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
 from lcdicd_zoo.training import cache_entry, find_or_fit, fit
+from lcdicd_zoo.training.budget import Budget
 from lcdicd_zoo.training.cache import check_given, config_key, read_manifest
 
 log = logging.getLogger(__name__)
+
+
+class TensorImages(Dataset):
+    """Images held in memory as one (n, 3, h, w) tensor, served as :class:`ImageDataset` serves them.
+
+    The AE baseline decodes every map image once (k-means needs them all anyway) and trains every
+    cluster AE from this tensor: item ``i`` is ``{"image": images[i]}``, the same tensor
+    :class:`ImageDataset` gives (``to_tensor`` at the AE's input size), so a DataLoader over it draws
+    the same shuffles and batches and the weights are bit-identical to a loader over the files.
+    """
+
+    def __init__(self, images: torch.Tensor) -> None:
+        self.images = images
+
+    @classmethod
+    def load(cls, bench: Benchmark, ids: list[int], size: tuple[int, int]) -> TensorImages:
+        return cls.of([bench.load_image(i) for i in ids], size)
+
+    @classmethod
+    def of(cls, rgbs: list[np.ndarray], size: tuple[int, int]) -> TensorImages:
+        return cls(torch.stack([to_tensor(im, size) for im in rgbs]))
+
+    def subset(self, rows: list[int]) -> TensorImages:
+        return TensorImages(self.images[rows])
+
+    def __len__(self) -> int:
+        return len(self.images)
+
+    def __getitem__(self, index: int) -> dict[str, torch.Tensor]:
+        return {"image": self.images[index]}
+
+
+INITS = ("scratch", "shared")
 
 
 class AEBaselineTrainable:
@@ -42,8 +78,13 @@ class AEBaselineTrainable:
 
     ``module`` (a :class:`GenericAE` config) is built fresh for every cluster; ``generic_ae`` (the
     generic AE's model config) is built only for ``descriptor.kind=generic_ae``. Both stay configs
-    (``_recursive_: false``). The cache key is every setting here but ``num_workers``,
-    ``inner_progress`` and ``checkpoint``, plus the generic AE's own key when it describes the images.
+    (``_recursive_: false``). ``budget`` is each cluster AE's (:class:`~lcdicd_zoo.training.budget.Budget`:
+    epochs, steps or converge); the LR schedule's ``T_max`` is set from it. ``init=scratch`` (the
+    paper) starts each cluster AE from a fresh seeded network; ``init=shared`` from the weights of one AE
+    fit on every map reference with ``shared_budget`` (:class:`SharedAETrainable`, its own cache entry,
+    so every k and variant on the same map shares it), a deviation from the paper. The cache key is
+    every setting here but ``num_workers``, ``inner_progress`` and ``checkpoint``, plus the generic AE's
+    own key when it describes the images and the shared AE's key with ``init=shared``.
     """
 
     def __init__(
@@ -54,8 +95,10 @@ class AEBaselineTrainable:
         descriptor: DictConfig,
         kmeans: DictConfig,
         module: DictConfig,
-        max_epochs: int,
+        budget: DictConfig,
         batch_size: int,
+        init: str = "scratch",
+        shared_budget: DictConfig | None = None,
         generic_ae: DictConfig | None = None,
         num_workers: int = 0,
         inner_progress: bool = False,
@@ -67,8 +110,14 @@ class AEBaselineTrainable:
             raise ConfigError(
                 f"{name}.descriptor.kind must be one of {DESCRIPTORS}, got {self.descriptor['kind']!r}"
             )
+        if init not in INITS:
+            raise ConfigError(f"{name}.init must be one of {INITS}, got {init!r}")
         self.module, self.generic_ae_cfg = module, generic_ae
-        self.max_epochs, self.batch_size = int(max_epochs), int(batch_size)
+        self.budget = Budget.of(to_plain(budget), f"{name}.budget")
+        self.init = str(init)
+        self.shared_budget = Budget.of(to_plain(shared_budget or {}), f"{name}.shared_budget")
+        self.batch_size = int(batch_size)
+        self.max_epochs = self.budget.max_epochs(1)  # what `train` checks the trainer keys with
         self.num_workers, self.inner_progress, self.checkpoint = (
             int(num_workers),
             bool(inner_progress),
@@ -91,6 +140,47 @@ class AEBaselineTrainable:
         model = self.descriptor_model()
         return model.load(find_or_fit(model, bench, context)) if model is not None else None
 
+    def shared_model(self) -> SharedAETrainable | None:
+        return SharedAETrainable(self) if self.init == "shared" else None
+
+    # ------------------------------------------------------------------ one AE's fit
+    def module_config(self, budget: Budget) -> DictConfig:
+        """``module`` with its schedule following ``budget``: ``T_max`` = its horizon, stepped per epoch
+        (kind=epochs) or per optimiser step (steps, converge)."""
+        cfg = OmegaConf.create(to_plain(self.module))
+        if cfg.get("scheduler") is not None and "T_max" in cfg.scheduler:
+            cfg.scheduler.T_max = budget.horizon
+        cfg.scheduler_interval = budget.interval
+        return cfg
+
+    def fit_one(
+        self,
+        images: TensorImages,
+        budget: Budget,
+        context: RunContext,
+        run_dir: Path,
+        checkpoint_dir: Path,
+        start: dict[str, torch.Tensor] | None = None,
+    ) -> tuple[GenericAE, L.Trainer, float]:
+        """One AE on ``images`` (seeded by the caller) for ``budget``, from ``start`` (a state dict) or a
+        fresh network. The lean Trainer: no logger, ``resume.ckpt`` only (docs/architecture.md §4)."""
+        loader = DataLoader(
+            images,
+            batch_size=self.batch_size,
+            shuffle=True,
+            collate_fn=collate_samples,
+            num_workers=self.num_workers,
+        )
+        module: GenericAE = instantiate(self.module_config(budget))
+        if start is not None:
+            module.net.load_state_dict(start)
+        trainer, seconds = fit(
+            module, loader, None, context.trainer, run_dir, budget.max_epochs(len(loader)),
+            progress=self.inner_progress, checkpoint_dir=checkpoint_dir, lean=True,
+            callbacks=budget.callbacks(),
+        )  # fmt: skip
+        return module, trainer, seconds
+
     # ------------------------------------------------------------------ Trainable
     def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
         desc = self.descriptor_model()
@@ -102,6 +192,7 @@ class AEBaselineTrainable:
             desc_key = config_key(files) if files else str(folder)
         else:  # the generic AE's own cache key: a change of its config retrains the baseline
             desc_key = cache_entry(desc, bench, context).key
+        shared = self.shared_model()
         return {
             "k": self.k,
             "variant": self.variant,
@@ -109,23 +200,37 @@ class AEBaselineTrainable:
             "descriptor_model": desc_key,
             "kmeans": self.kmeans,
             "module": to_plain(self.module),
-            "max_epochs": self.max_epochs,
+            "budget": self.budget.key(),
+            "init": self.init,
+            "shared_model": None if shared is None else cache_entry(shared, bench, context).key,
             "batch_size": self.batch_size,
         }
+
+    def shared_start(self, bench: Benchmark, context: RunContext) -> dict[str, torch.Tensor] | None:
+        """The shared AE's weights (found or trained) with init=shared; None with init=scratch."""
+        shared = self.shared_model()
+        if shared is None:
+            return None
+        if context.trainer.get("fast_dev_run"):  # a smoke test trains no usable shared AE
+            log.info("%s: trainer.fast_dev_run: cluster AEs start from scratch", self.name)
+            return None
+        return load_network(find_or_fit(shared, bench, context) / WEIGHTS).state_dict()
 
     def fit(
         self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
     ) -> dict[str, Any] | None:
         net = self.descriptor_net(bench, context)  # may train the generic AE first (seeding itself)
+        start = self.shared_start(bench, context)  # may train the shared AE first (seeding itself)
         L.seed_everything(context.seed, workers=True)
         groups = session_groups(bench, self.variant)
         if not groups:
             raise UserError(f"{bench.root}: the benchmark has no map images to train the AE baseline on")
         manifest_groups, jobs, offset = [], [], 0
         for name, ids in groups.items():
-            desc = describe(
-                [bench.load_image(i) for i in ids], self.descriptor["kind"], self.descriptor["size"], net
-            )
+            rgbs = [bench.load_image(i) for i in ids]  # decoded once: k-means and every cluster's AE
+            desc = describe(rgbs, self.descriptor["kind"], self.descriptor["size"], net)
+            images = TensorImages.of(rgbs, self.input_size)
+            del rgbs
             labels, centroids = fit_kmeans(
                 desc,
                 self.k,
@@ -145,43 +250,54 @@ class AEBaselineTrainable:
                 }
             )
             jobs += [
-                (name, offset + c, c, [i for i, lab in zip(ids, labels, strict=True) if lab == c])
+                (name, offset + c, c, images.subset([j for j, lab in enumerate(labels) if lab == c]))
                 for c in range(self.k)
             ]
             offset += self.k
         exporting = not context.trainer.get("fast_dev_run")
-        total_fit = 0.0
-        for name, ae_index, c, ids in tqdm(jobs, desc=f"{self.name}: {len(jobs)} cluster AEs", unit="AE"):
+        total_fit, trained = 0.0, []
+        for name, ae_index, c, cluster in tqdm(jobs, desc=f"{self.name}: {len(jobs)} cluster AEs", unit="AE"):
             L.seed_everything(context.seed + ae_index, workers=True)  # each AE its own seed: order-free
-            loader = DataLoader(
-                ImageDataset(bench, [bench.image(i) for i in ids], self.input_size),
-                batch_size=self.batch_size,
-                shuffle=True,
-                collate_fn=collate_samples,
-                num_workers=self.num_workers,
-            )
-            module: GenericAE = instantiate(self.module)
-            trainer, seconds = fit(
-                module, loader, None, context.trainer, run_dir / "clusters" / f"{name}_{c:02d}",
-                self.max_epochs, progress=self.inner_progress,
-                checkpoint_dir=checkpoints / "clusters" / f"{name}_{c:02d}",
+            module, trainer, seconds = self.fit_one(
+                cluster, self.budget, context, run_dir / "clusters" / f"{name}_{c:02d}",
+                checkpoints / "clusters" / f"{name}_{c:02d}", start,
             )  # fmt: skip
             total_fit += seconds
+            loss = trainer.callback_metrics.get("train/loss")
+            trained.append(
+                {
+                    "group": name,
+                    "cluster": c,
+                    "n_images": len(cluster),
+                    "steps": int(trainer.global_step),
+                    "train_loss": None if loss is None else float(loss),
+                    "fit_seconds": seconds,
+                }
+            )
             exporting = exporting and trainer.is_global_zero
             if exporting:
                 export_weights(
                     module.net.cpu(),
                     out / "clusters" / f"{name}_{c:02d}.pt",
-                    extra={"group": name, "cluster": c, "n_images": len(ids)},
+                    extra={"group": name, "cluster": c, "n_images": len(cluster)},
                 )
         if not exporting:
             return None
-        log.info("%s: %d AEs trained in %.1f s", self.name, len(jobs), total_fit)
+        log.info(
+            "%s: %d AEs trained in %.1f s (%d optimiser steps)",
+            self.name,
+            len(jobs),
+            total_fit,
+            sum(t["steps"] for t in trained),
+        )
         return {
             "descriptor": self.descriptor,
             "variant": self.variant,
             "k": self.k,
+            "budget": self.budget.key(),
+            "init": self.init,
             "groups": manifest_groups,
+            "clusters": trained,
             "fit_seconds": total_fit,
         }
 
@@ -245,3 +361,47 @@ class ClusteredAEs:
         except (KeyError, TypeError, ValueError) as exc:
             raise UserError(f"{folder}/manifest.json: not an exported ae_baseline ({exc!r})") from exc
         self.net = ClusteredAutoencoders([load_network(w, map_location) for w in weights]).eval()
+
+
+class SharedAETrainable:
+    """``ae_baseline.init=shared``: one AE fit on every map reference (all seasons, every cluster), the
+    starting point of every cluster AE, which then fine-tunes on its own cluster with ``budget``.
+
+    Not the paper's (its cluster AEs start from scratch). Its own cache entry
+    (``<cache>/models/<name>_shared/<key>/model.pt``), keyed by the module config, ``shared_budget``
+    and ``batch_size``: every k, variant and cluster budget on the same map finds the same one.
+    """
+
+    def __init__(self, parent: AEBaselineTrainable) -> None:
+        self.parent, self.name, self.checkpoint = parent, f"{parent.name}_shared", None
+
+    def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
+        return {
+            "module": to_plain(self.parent.module),
+            "budget": self.parent.shared_budget.key(),
+            "batch_size": self.parent.batch_size,
+            "images": "every map reference",
+        }
+
+    def fit(
+        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
+    ) -> dict[str, Any] | None:
+        ids = sorted(r.id for r in bench.by_role("map"))
+        if not ids:
+            raise UserError(f"{bench.root}: the benchmark has no map images to train the AE baseline on")
+        L.seed_everything(context.seed, workers=True)
+        images = TensorImages.load(bench, ids, self.parent.input_size)
+        module, trainer, seconds = self.parent.fit_one(
+            images, self.parent.shared_budget, context, run_dir, checkpoints
+        )
+        if context.trainer.get("fast_dev_run") or not trainer.is_global_zero:
+            return None
+        export_weights(module.net.cpu(), out / WEIGHTS, extra={"n_images": len(ids)})
+        log.info("%s: one AE on %d map images in %.1f s", self.name, len(ids), seconds)
+        loss = trainer.callback_metrics.get("train/loss")
+        return {
+            "n_images": len(ids),
+            "steps": int(trainer.global_step),
+            "train_loss": None if loss is None else float(loss),
+            "fit_seconds": seconds,
+        }

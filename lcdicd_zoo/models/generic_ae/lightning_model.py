@@ -31,6 +31,7 @@ class GenericAE(L.LightningModule):
         scheduler: Callable[..., torch.optim.lr_scheduler.LRScheduler] | None = None,
         n_previews: int = 8,
         preview_dir: str | None = None,
+        scheduler_interval: str = "epoch",
     ) -> None:
         super().__init__()
         self.save_hyperparameters(logger=False, ignore=["net"])
@@ -80,7 +81,10 @@ class GenericAE(L.LightningModule):
         opt = self.hparams.optimizer(params=self.net.parameters())
         if self.hparams.scheduler is None:
             return opt
-        return {"optimizer": opt, "lr_scheduler": self.hparams.scheduler(optimizer=opt)}
+        scheduler = self.hparams.scheduler(optimizer=opt)
+        if self.hparams.scheduler_interval == "epoch":
+            return {"optimizer": opt, "lr_scheduler": scheduler}
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
 
 
 def preview_grid(images: torch.Tensor, rows: int) -> np.ndarray:
