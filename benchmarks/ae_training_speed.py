@@ -125,7 +125,7 @@ def main() -> None:
     rows.append(("data (files)", per_100(timed(lambda: drain(files_loader)), steps)))
     rows.append(("data (tensors)", per_100(timed(lambda: drain(tensor_loader)), steps)))
 
-    module = instantiate(model.module)
+    module = instantiate(model.module_config(model.budget))
     net = module.net
     opt = torch.optim.Adam(net.parameters(), lr=lr)
     batch = next(iter(tensor_loader()))["image"]
@@ -179,7 +179,7 @@ def main() -> None:
 
     def whole(path: str) -> float:
         L.seed_everything(0)
-        m = instantiate(model.module)
+        m = instantiate(model.module_config(model.budget))
         root = Path(tempfile.mkdtemp(dir=tmp))
         loader = files_loader() if path == "before" else tensor_loader()
         with contextlib.redirect_stderr(open(os.devnull, "w")):  # noqa: SIM115
