@@ -10,7 +10,7 @@ defaults:
   - trainer: default         # Lightning Trainer for methods that must be trained first
   - model@generic_ae: generic_ae     # generic_ae.* (conf/model/generic_ae.yaml), the same config `train` fits
   - model@ae_baseline: ae_baseline   # ae_baseline.* (conf/model/ae_baseline.yaml)
-  - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full)
+  - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full, dense, regions, gt = an oracle)
   - feature: generic_ae      # feature/ (generic_ae, thumbnail)
   - fusion: harmonic         # fusion/ (harmonic, arithmetic, geometric, min, max, median, rrf, isr, borda, combsum, combmnz)
   - pooling: min             # pooling/ (min, mean, score_weighted, top1)

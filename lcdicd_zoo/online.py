@@ -94,7 +94,7 @@ class SLAMMap:
 
     def add(self, image: Tensor | np.ndarray, meta: Any = None) -> int:
         """Encode ``image`` (proposals + features) into the map; its new id."""
-        _, feats = self.detector.encode(_as_image(image))
+        _, feats = self.detector.encode(_as_image(image))  # any part count: the map becomes ragged
         return self._add_feats(feats, meta)
 
     def _add_feats(self, feats: Tensor, meta: Any) -> int:
@@ -133,7 +133,10 @@ class SLAMMap:
         tmp.mkdir(parents=True)
         db = self.detector.index.database
         if db is not None:
-            torch.save({"ids": db.ids.cpu(), "feats": db.feats.cpu()}, tmp / FEATURES)
+            data = {"ids": db.ids.cpu(), "feats": db.feats.cpu()}
+            if db.valid is not None:  # a ragged map: which part slots are real
+                data["valid"] = db.valid.cpu()
+            torch.save(data, tmp / FEATURES)
         manifest = {
             "format_version": FORMAT_VERSION,
             **self._fingerprints(),
@@ -172,7 +175,7 @@ class SLAMMap:
         slam.detector.index.database = None
         if (folder / FEATURES).is_file():
             payload = torch.load(folder / FEATURES, weights_only=True)
-            slam.detector.index.build(FeatureDatabase(payload["ids"], payload["feats"]))
+            slam.detector.index.build(FeatureDatabase(payload["ids"], payload["feats"], payload.get("valid")))
         slam.meta = {int(k): v for k, v in manifest["meta"].items()}
         slam._next_id = int(manifest["next_id"])
         return slam

@@ -46,7 +46,9 @@ def test_every_group_option_composes(group: str) -> None:
         if group == "method":
             override = f"+method@method.extra={option}"
         cfg = compose(config, [override, *(["data.root=/x"] if option == "folder" else [])])
-        if group in ("proposal", "fusion", "pooling", "registration"):
+        if group == "proposal":  # the proposal interface: boxes(image, annotations) (architecture §6.1)
+            assert callable(instantiate(cfg[group]).boxes)
+        elif group in ("fusion", "pooling", "registration"):
             assert callable(instantiate(cfg[group]))
 
 

@@ -384,3 +384,21 @@ def test_oracle_like_features_put_the_highest_loc_on_the_pasted_patch() -> None:
     assert torch.equal(top, expected)
     assert bool(top[2:6, 2:10].all())
     assert float(loc[0, 0]) >= 4.0
+
+
+def test_box_grid_cache_stays_bounded_with_boxes_per_query() -> None:
+    """Image-reading proposals (regions, gt) give every query its own boxes: the grid cache (keyed on
+    the boxes) misses, stays at most 64 entries, and each result still equals the naive reference."""
+    from lcdicd_zoo.fusion.rank_fusion import _query_grid
+
+    g = torch.Generator().manual_seed(5)
+    h, w = 11, 14
+    _query_grid.cache_clear()
+    for trial in range(80):
+        boxes = torch.cat([random_boxes(g, h, w, 0), random_boxes(g, h, w, 1)])  # up to 13, counts vary
+        ranks = torch.randint(1, 40, (2, boxes.shape[0]), generator=g)
+        got = HarmonicFusion()(boxes, ranks, h, w, worst_rank=40)
+        if trial % 20 == 0:
+            expected = naive_fusion(boxes, ranks, h, w, 40.0, "harmonic")
+            assert torch.allclose(got.double(), expected, rtol=1e-6, atol=1e-5)
+    assert _query_grid.cache_info().currsize <= 64

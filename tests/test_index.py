@@ -99,6 +99,98 @@ def test_gemm_tolerance_bounds_the_measured_error() -> None:
     assert ((gemm.double() - ref).abs() <= bound).all()
 
 
+def _ragged_db(m=60, d=32, seed=0, max_parts=9):
+    """Images with 1..max_parts parts (box 0 always), a duplicate image, a query of 11 parts."""
+    g = torch.Generator().manual_seed(seed)
+    counts = torch.randint(1, max_parts + 1, (m,), generator=g)
+    parts = [torch.nn.functional.normalize(torch.randn(int(c), d, generator=g), dim=1) for c in counts]
+    parts[9] = parts[4].clone()  # a tie
+    q = torch.cat([parts[4][:1], torch.randn(10, d, generator=g) * 0.3]) + 0.01
+    return FeatureDatabase.from_parts(torch.arange(200, 200 + m), parts), parts, q
+
+
+def test_ragged_database_is_padded_with_a_mask() -> None:
+    """Counts [2, 1, 3] -> n = 3 slots; valid rows [T T F], [T F F], [T T T]; padded slots are zero;
+    equal counts give no mask at all (the grid5 layout)."""
+    parts = [torch.ones(2, 4), 2 * torch.ones(1, 4), 3 * torch.ones(3, 4)]
+    db = FeatureDatabase.from_parts([5, 6, 7], parts)
+    assert db.valid.tolist() == [[True, True, False], [True, False, False], [True, True, True]]
+    assert db.counts.tolist() == [2, 1, 3] and db.num_entries == 6 and db.num_parts == 3
+    assert db.feats[1, 1:].abs().sum() == 0 and torch.equal(db.parts(0), parts[0])
+    assert FeatureDatabase.from_parts([1, 2], [torch.ones(6, 4), torch.ones(6, 4)]).valid is None
+
+
+def test_ragged_nbnn_and_ranks_hand_worked() -> None:
+    """1-d; map A = {0, 10}, B = {1} (one part), C = {5, 5, 5}; query x = [0, 10, 4] (3 parts).
+    paper_total: each OPR weighs 0.05 * 5 / 2 = 0.125; per_part: 0.05.
+    Nearest: A: 0, 0, 4 -> S = 0 + .125 * 4 = 0.5; B: 1, 9, 3 -> 1 + .125 * 12 = 2.5;
+    C: 5, 5, 1 -> 5 + .125 * 6 = 5.75. Ranks of B among the 6 real entries [0, 10, 1, 5, 5, 5]:
+    j0 (|0 - e|: 0 10 1 5 5 5) B's 1 -> 1 + #{0} = 2; j1 (10 0 9 5 5 5) B's 9 -> 1 + 4 = 5;
+    j2 (4 6 3 1 1 1) B's 3 -> 1 + 3 = 4. The worst rank is 6, the real entries."""
+    db = FeatureDatabase.from_parts(
+        [1, 2, 3], [torch.tensor([[0.0], [10.0]]), torch.tensor([[1.0]]), torch.tensor([[5.0], [5.0], [5.0]])]
+    )
+    q = torch.tensor([[0.0], [10.0], [4.0]])
+    for index in (DenseIndex(), ExactIndex(chunk_entries=2)):
+        found, ranks = _search(index, db, q, y=3, weights=NBNNWeights(opr_weighting="paper_total"))
+        assert found.hypothesis_ids.tolist() == [1, 2, 3]
+        assert found.hypothesis_scores.tolist() == [0.5, 2.5, 5.75]
+        assert ranks[1].tolist() == [2, 5, 4] and found.num_entries == 6
+        per_part, _ = _search(index, db, q, y=3, weights=NBNNWeights())
+        assert per_part.hypothesis_scores.tolist() == pytest.approx([0.2, 1.6, 5.3])
+
+
+def _naive(parts, ids, q, w_full, w_opr, hyp):
+    """Per image, per real part: NBNN and ranks by definition (loops: the reference)."""
+    scores = []
+    for p in parts:
+        d = torch.cdist(q.double(), p.double())  # (n_q, n_m)
+        near = d.amin(dim=1)
+        scores.append(float(w_full * near[0] + w_opr * near[1:].sum()))
+    every = torch.cat([torch.cdist(q.double(), p.double()) for p in parts], dim=1)  # (n_q, L) real only
+    ranks = []
+    for h in hyp:
+        t = torch.cdist(q.double(), parts[ids.index(h)].double()).amin(dim=1)
+        ranks.append([1 + int((every[j] < t[j]).sum()) for j in range(q.shape[0])])
+    return scores, ranks
+
+
+@pytest.mark.parametrize("weighting", ["paper_total", "per_part"])
+def test_ragged_search_matches_a_naive_loop_and_exact_is_bit_identical(weighting: str) -> None:
+    db, parts, q = _ragged_db()
+    w = NBNNWeights(opr_weighting=weighting)
+    ids = db.ids.tolist()
+    for allowed in (None, db.ids[::2].clone(), db.ids[torch.tensor([4, 9, 30, 31, 50])]):
+        ref, ref_r = _search(DenseIndex(), db, q, 6, weights=w, allowed_ids=allowed)
+        got, got_r = _search(ExactIndex(chunk_entries=50), db, q, 6, weights=w, allowed_ids=allowed)
+        assert torch.equal(ref.hypothesis_ids, got.hypothesis_ids)
+        assert torch.equal(ref.hypothesis_scores, got.hypothesis_scores) and torch.equal(ref_r, got_r)
+        keep = list(range(len(ids))) if allowed is None else [ids.index(i) for i in allowed.tolist()]
+        sub_parts, sub_ids = [parts[k] for k in keep], [ids[k] for k in keep]
+        scores, ranks = _naive(sub_parts, sub_ids, q, 1.0, w.opr(q.shape[0]), ref.hypothesis_ids.tolist())
+        assert ref.hypothesis_scores.tolist() == pytest.approx(sorted(scores)[:6], abs=1e-5)
+        assert ref_r.tolist() == ranks
+        assert ref.num_entries == sum(p.shape[0] for p in sub_parts)
+
+
+def test_ragged_growth_equals_one_build() -> None:
+    """add() of pieces of other widths (unpadded ones among them) == build() of the whole ragged map."""
+    db, parts, q = _ragged_db(m=40)
+    ids = db.ids.tolist()
+    pieces = [(0, 3), (3, 4), (4, 11), (11, 12), (12, 40)]
+    for cls in (DenseIndex, ExactIndex):
+        grown = cls()
+        for s, e in pieces:
+            grown.add(FeatureDatabase.from_parts(ids[s:e], parts[s:e]))
+        view = grown.database
+        assert torch.equal(view.feats, db.feats) and torch.equal(view.valid, db.valid)
+        found = grown.lcd(q, 8, W)
+        ref, ref_r = _search(cls(), db, q, 8)
+        assert torch.equal(found.hypothesis_ids, ref.hypothesis_ids)
+        assert torch.equal(found.hypothesis_scores, ref.hypothesis_scores)
+        assert torch.equal(grown.ranks(found), ref_r)
+
+
 faiss = pytest.importorskip("faiss", reason='faiss-cpu not installed: pip install -e ".[faiss]"')
 
 
@@ -136,3 +228,21 @@ def test_faiss_approximate_kinds_find_the_true_match(kind: str) -> None:
     found, ranks = _search(index, db, q, 5)
     assert found.hypothesis_ids[0].item() == 103
     assert ranks.shape == (5, 6) and ranks.min() >= 1 and ranks.max() <= 51
+
+
+def test_faiss_flat_on_a_ragged_map_matches_exact() -> None:
+    """Only real parts go into faiss; with the whole map listed flat equals exact; grown == built."""
+    db, parts, q = _ragged_db()
+    for allowed in (None, db.ids[::3].clone()):
+        ref, ref_r = _search(ExactIndex(), db, q, 6, allowed_ids=allowed)
+        got, got_r = _search(FaissIndex("flat", depth=db.num_entries), db, q, 6, allowed_ids=allowed)
+        assert torch.equal(ref.hypothesis_ids, got.hypothesis_ids) and torch.equal(got_r, ref_r)
+        assert torch.allclose(ref.hypothesis_scores, got.hypothesis_scores, rtol=0, atol=1e-6)
+        assert ref.num_entries == got.num_entries
+    grown = FaissIndex("flat", depth=db.num_entries)
+    ids = db.ids.tolist()
+    for s, e in [(0, 5), (5, 6), (6, 60)]:
+        grown.add(FeatureDatabase.from_parts(ids[s:e], parts[s:e]))
+    found = grown.lcd(q, 6, W)
+    ref, ref_r = _search(ExactIndex(), db, q, 6)
+    assert torch.equal(found.hypothesis_ids, ref.hypothesis_ids) and torch.equal(grown.ranks(found), ref_r)

@@ -9,9 +9,11 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import torch
 from helpers import compose
 from hydra.utils import instantiate
+from omegaconf import OmegaConf
 
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import load_benchmark, write_image
@@ -22,6 +24,8 @@ from lcdicd_zoo.fusion.rank_fusion import HarmonicFusion
 from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_images
 from lcdicd_zoo.proposals.grid import Grid5Proposals
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
 def _query(bench, qid: int, gt: bool, database: list[int] | None = None) -> Query:
@@ -191,3 +195,39 @@ class ColorHistogram(FeatureExtractor):
     assert metrics["config"]["feature"]["_target_"] == "mypkg.colorhist.ColorHistogram"
     assert metrics["methods"]["lcdicd"]["lcd"]["n_queries"] == 12
     assert list((tmp_path / "cache" / "features").glob("map-*/features.pt"))
+
+
+@pytest.mark.parametrize("name", ["dense", "regions", "gt"])
+def test_each_proposal_end_to_end_and_the_ragged_map_cache(name: str, tiny_benchmark, tmp_path: Path) -> None:
+    """Every proposal runs both settings; a ragged map (regions) is cached with its mask and reloads
+    bit for bit; gt reads the query's annotations (its boxes after grid5's six) and is an oracle."""
+    proposal = instantiate(OmegaConf.load(CONF / "proposal" / f"{name}.yaml"))
+    det = LCDICDDetector(proposal, ThumbnailFeature((8, 8)), HarmonicFusion(), MinPooling(), n_hypotheses=3,
+                         progress=False)  # fmt: skip
+    det.prepare(tiny_benchmark, RunContext(cache_dir=str(tmp_path)))
+    db = det.database
+    counts = db.counts
+    assert int(counts.min()) >= 6 and db.num_entries == int(counts.sum())
+    if name == "dense":
+        assert db.valid is None and db.num_parts == 64  # every image of one size: the same 64 boxes
+    if name == "gt":
+        assert db.valid is None and db.num_parts == 6  # map images have no annotations: grid5
+    assert det.reads_ground_truth is (name == "gt")
+    qid = sorted(r.id for r in tiny_benchmark.by_role("query"))[0]
+    for gt_setting in (False, True):
+        p = det.predict(_query(tiny_benchmark, qid, gt=gt_setting))
+        rec = tiny_benchmark.image(qid)
+        assert p.loc.shape == (rec.height, rec.width) and torch.isfinite(p.loc).all()
+        assert 1 <= float(p.loc.min()) and float(p.loc.max()) <= db.num_entries  # harmonic: ranks' range
+    if name == "gt":
+        image = _query(tiny_benchmark, qid, gt=True).image
+        boxes, _ = det.encode(image, tiny_benchmark.annotations_of(qid))
+        anns = [[x, y, x + w, y + h] for x, y, w, h in (a.bbox for a in tiny_benchmark.annotations_of(qid))]
+        assert len(anns) >= 1 and torch.allclose(boxes[6:].cpu(), torch.tensor(anns, dtype=boxes.dtype))
+    again = LCDICDDetector(proposal, ThumbnailFeature((8, 8)), HarmonicFusion(), MinPooling(), n_hypotheses=3,
+                           progress=False)  # fmt: skip
+    again.prepare(tiny_benchmark, RunContext(cache_dir=str(tmp_path)))
+    assert again.map_from_cache and torch.equal(again.database.feats, db.feats)
+    assert (again.database.valid is None) == (db.valid is None)
+    if db.valid is not None:
+        assert torch.equal(again.database.valid, db.valid)

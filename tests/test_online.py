@@ -83,3 +83,34 @@ def test_readme_slam_loop_example_runs(tmp_path: Path, monkeypatch, capsys) -> N
     monkeypatch.chdir(tmp_path)
     exec(compile(code, "README.md", "exec"), {})
     assert "matches" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("index", ["dense", "exact"])
+def test_a_ragged_online_map_queries_saves_and_loads(index: str, tmp_path: Path) -> None:
+    """proposal=regions with top_k = 40: every frame has its own part count; the grown map equals the
+    offline ragged database, a query equals the offline predict, and save / load keeps the mask."""
+    from lcdicd_zoo.retrieval.database import FeatureDatabase
+
+    ragged = [*TINY, f"index={index}", "proposal=regions", "proposal.top_k=40"]  # 31 to 46 parts here
+    slam = SLAMMap.from_config(ragged)
+    bench = slam.benchmark
+    maps = sorted(r.id for r in bench.by_role("map"))[:12]
+    parts = []
+    for mid in maps:
+        slam.add(bench.load_image(mid), meta=mid)
+        parts.append(slam.detector.encode(to_tensor(bench.load_image(mid)))[1])
+    db = slam.detector.index.database
+    expected = FeatureDatabase.from_parts(db.ids.clone(), parts)
+    assert db.valid is not None and torch.equal(db.valid, expected.valid)
+    assert torch.equal(db.feats, expected.feats)
+    offline = SLAMMap.from_config(ragged).detector
+    offline.index.build(expected)
+    q = bench.by_role("query")[0]
+    image = to_tensor(bench.load_image(q.id))
+    got = slam.query(image, k=4)
+    offline.n_hypotheses = 4
+    pred = offline.predict(Query(q, image, db.ids.clone(), None))
+    assert torch.equal(got.hypotheses, pred.hypothesis_ids) and torch.equal(got.loc, pred.loc)
+    back = SLAMMap.load(slam.save(tmp_path / "map"), slam)
+    assert torch.equal(back.detector.index.database.valid, expected.valid)
+    assert torch.equal(back.query(image, k=4).loc, got.loc)

@@ -7,6 +7,7 @@ n_hypotheses: ${eval.n_hypotheses}  # Y hypotheses returned (all are scored for 
 top: ${eval.n_hypotheses}    # the best `top` hypotheses are compared with the query and their maps pooled (1 = top-1; default all Y, picked on data.generator.seed=1)
 w_full: 1.0                  # NBNN weight of the full-image part (as method.lcdicd)
 w_opr: 0.05                  # NBNN weight of each other part (as method.lcdicd: 1/20)
+opr_weighting: paper_total   # how w_opr generalises to other part counts (as method.lcdicd): paper_total | per_part
 squared: false               # NBNN on squared L2 instead of plain L2 (as method.lcdicd)
 distance: exact              # exact (torch.cdist) | mm (one matmul, faster, rounding error)
 batch_images: 16             # map images encoded per forward pass

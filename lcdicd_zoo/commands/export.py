@@ -26,9 +26,11 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import load_from_config
+from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
 from lcdicd_zoo.export.onnx_io import export_graph, require_runtime
+from lcdicd_zoo.proposals import proposal_boxes
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.store import read_manifest
 from lcdicd_zoo.training import find_or_fit
@@ -43,7 +45,7 @@ def pick_samples(bench: Benchmark, proposal: Any, n: int) -> ExportSamples:
         raise UserError(f"{bench.root}: no query or map image to check the export on")
     picks = sorted({records[int(i)].id for i in np.linspace(0, len(records) - 1, min(n, len(records)))})
     images = [bench.load_image(i) for i in picks]
-    boxes = [proposal(im.shape[1], im.shape[0]) for im in images]
+    boxes = [proposal_boxes(proposal, to_tensor(im)) for im in images]  # no annotations: gt gives grid5
     return ExportSamples(picks, images, boxes)
 
 

@@ -23,8 +23,9 @@ def to_tensor(rgb: np.ndarray, image_size: Sequence[int] | None = None) -> torch
 def crop_boxes(images: Tensor, boxes: Tensor, out_size: tuple[int, int]) -> Tensor:
     """Crop every box of every image and resize it to ``out_size = (h, w)``, in one ``roi_align`` call.
 
-    ``images`` (B, C, H, W) float; ``boxes`` (n, 4) XYXY shared by all images, or (B, n, 4) per image.
-    Returns (B * n, C, h, w), image-major: row ``b * n + j`` is box ``j`` of image ``b``.
+    ``images`` (B, C, H, W) float; ``boxes`` (n, 4) XYXY shared by all images, (B, n, 4) per image, or
+    a list of B ``(n_b, 4)`` tensors (a count per image). Returns (B * n, C, h, w) (or (sum n_b, ...)),
+    image-major: row ``b * n + j`` is box ``j`` of image ``b``.
 
     Sampling (``torchvision.ops.roi_align``, ``aligned=True``, adaptive ``sampling_ratio``): the box is
     split into h x w equal bins; each output pixel is the mean of ceil(box_h / h) x ceil(box_w / w)
@@ -35,6 +36,16 @@ def crop_boxes(images: Tensor, boxes: Tensor, out_size: tuple[int, int]) -> Tens
     if images.ndim != 4:
         raise ValueError(f"images must be (B, C, H, W), got shape {tuple(images.shape)}")
     b = images.shape[0]
+    if isinstance(boxes, (list, tuple)):  # ragged: one (n_b, 4) tensor per image
+        if len(boxes) != b or any(x.ndim != 2 or x.shape[-1] != 4 for x in boxes):
+            raise ValueError(f"boxes must be a list of {b} (n_b, 4) tensors")
+        counts = torch.tensor([x.shape[0] for x in boxes], device=images.device)
+        batch_index = torch.arange(b, device=images.device, dtype=images.dtype).repeat_interleave(counts)
+        flat = torch.cat([x.to(device=images.device, dtype=images.dtype) for x in boxes])
+        rois = torch.cat([batch_index[:, None], flat], dim=1)
+        return roi_align(
+            images, rois, output_size=tuple(out_size), spatial_scale=1.0, sampling_ratio=-1, aligned=True
+        )
     boxes = torch.as_tensor(boxes, device=images.device).to(images.dtype)
     if boxes.ndim == 2:
         boxes = boxes.unsqueeze(0).expand(b, -1, -1)

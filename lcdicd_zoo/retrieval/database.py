@@ -10,17 +10,18 @@ from typing import NamedTuple
 import torch
 from torch import Tensor
 
-from lcdicd_zoo.retrieval.nbnn import nbnn_scores, part_distances, top_hypotheses
+from lcdicd_zoo.retrieval.nbnn import nbnn_scores, opr_weight, part_distances, top_hypotheses
 from lcdicd_zoo.retrieval.ranks import part_ranks
 
 
 @dataclass(frozen=True, eq=False)  # tensor fields: identity equality and hash
 class FeatureDatabase:
-    """``M`` map images with ``n`` part features each.
+    """``M`` map images with up to ``n`` part features each (ragged: padded, with a mask).
 
-    ``ids`` (M,) long map image ids; ``feats`` (M, n, D). Proposals are fixed-size (every image of one
-    size gets the same ``num_boxes``), so ``n`` is one number; images with fewer parts are padded and
-    marked in ``valid`` (M, n) bool (None = all real). Padded slots never match or rank.
+    ``ids`` (M,) long map image ids; ``feats`` (M, n, D), ``n`` the largest part count. Image ``m``'s
+    real parts are the slots where ``valid`` (M, n) bool is true, always its first ``counts[m]``
+    (None = every slot real, e.g. grid5). Padded slots hold zeros, never match and never rank
+    (docs/architecture.md §6.3). :meth:`from_parts` builds one from per-image ``(n_m, D)`` features.
     """
 
     ids: Tensor
@@ -37,6 +38,33 @@ class FeatureDatabase:
         if torch.unique(self.ids).numel() != self.ids.numel():
             raise ValueError("ids must be unique")
 
+    @classmethod
+    def from_parts(cls, ids: Tensor | list[int], parts: list[Tensor]) -> FeatureDatabase:
+        """A database of per-image ``(n_m, D)`` features, padded to the largest ``n_m`` (zeros) with a
+        ``valid`` mask; ``valid`` is None when every image has the same count (no padding)."""
+        ids = torch.as_tensor(ids, dtype=torch.long).reshape(-1)
+        if len(parts) != ids.numel() or not parts:
+            raise ValueError(f"need one (n_m, D) tensor per id, got {len(parts)} for {ids.numel()} ids")
+        counts = torch.tensor([p.shape[0] for p in parts])
+        if (counts < 1).any():
+            raise ValueError("every image needs at least one part (box 0, the full image)")
+        if bool((counts == counts[0]).all()):
+            return cls(ids, torch.stack(parts))
+        feats = torch.nn.utils.rnn.pad_sequence(list(parts), batch_first=True)  # zeros past n_m
+        valid = torch.arange(feats.shape[1])[None, :] < counts[:, None]
+        return cls(ids, feats, valid)
+
+    @property
+    def counts(self) -> Tensor:
+        """(M,) long number of real parts of each image."""
+        if self.valid is None:
+            return torch.full((self.num_images,), self.num_parts, dtype=torch.long, device=self.ids.device)
+        return self.valid.sum(dim=1)
+
+    def parts(self, row: int) -> Tensor:
+        """(n_m, D) real part features of database row ``row``."""
+        return self.feats[row] if self.valid is None else self.feats[row][self.valid[row]]
+
     @cached_property
     def sq_norms(self) -> Tensor:
         """(M, n) squared norms of the features, computed once for the ``mm`` distance method."""
@@ -48,6 +76,7 @@ class FeatureDatabase:
 
     @property
     def num_parts(self) -> int:
+        """The part slots per image: the largest part count."""
         return self.feats.shape[1]
 
     @property
@@ -103,13 +132,16 @@ def lcd_search(
     w_opr: float = 1.0 / 20,
     squared: bool = False,
     distance: str = "exact",
+    opr_weighting: str = "per_part",
 ) -> LCDSearch:
     """LCD: the one distance matrix, then the ``n_hypotheses`` NBNN-best map images, best first.
 
     ``hypothesis_ids`` given (e.g. the GT reference alone, the GT-viewpoint setting): those images
     in the order given, with their NBNN scores, instead of a search. Ties in the NBNN score keep
-    database order (``distance``: see :data:`~lcdicd_zoo.retrieval.nbnn.DISTANCE_METHODS`).
+    database order (``distance``: see :data:`~lcdicd_zoo.retrieval.nbnn.DISTANCE_METHODS`; each
+    non-full query part weighs :func:`~lcdicd_zoo.retrieval.nbnn.opr_weight` of ``w_opr``).
     """
+    w_opr = opr_weight(w_opr, query_feats.shape[0], opr_weighting)
     if hypothesis_ids is None:
         dist = _distances(query_feats, database, squared, distance)
         rows, scores = top_hypotheses(nbnn_scores(dist, w_full, w_opr), n_hypotheses)
@@ -134,13 +166,21 @@ def lcd_icd_scores(
     squared: bool = False,
     rank_method: str = "count",
     distance: str = "exact",
+    opr_weighting: str = "per_part",
 ) -> LCDICDResult:
     """Simultaneous LCD-ICD search: the ``n_hypotheses`` NBNN-best map images and their part ranks.
 
     ``query_feats`` (n_q, D), row 0 the full image; one distance matrix serves both steps.
     """
     found = lcd_search(
-        query_feats, database, n_hypotheses, w_full=w_full, w_opr=w_opr, squared=squared, distance=distance
+        query_feats,
+        database,
+        n_hypotheses,
+        w_full=w_full,
+        w_opr=w_opr,
+        squared=squared,
+        distance=distance,
+        opr_weighting=opr_weighting,
     )
     return LCDICDResult(found.hypothesis_ids, found.hypothesis_scores, icd_ranks(found, rank_method))
 
@@ -154,6 +194,7 @@ def lcd_icd_scores_for(
     squared: bool = False,
     rank_method: str = "count",
     distance: str = "exact",
+    opr_weighting: str = "per_part",
 ) -> LCDICDResult:
     """Given hypotheses (e.g. the GT reference alone, the GT-viewpoint setting): their NBNN scores and
     part ranks, in the order given, against the whole database (one distance matrix)."""
@@ -165,5 +206,6 @@ def lcd_icd_scores_for(
         w_opr=w_opr,
         squared=squared,
         distance=distance,
+        opr_weighting=opr_weighting,
     )
     return LCDICDResult(found.hypothesis_ids, found.hypothesis_scores, icd_ranks(found, rank_method))

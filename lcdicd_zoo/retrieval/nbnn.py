@@ -16,6 +16,22 @@ from torch import Tensor
 #: rounding at ~7x the cost of ``mm`` here (it copies the database), so it is not offered.
 DISTANCE_METHODS = ("exact", "mm")
 
+#: How ``w_opr`` weighs a query's other parts when their number varies (docs/architecture.md §6.3):
+#: ``paper_total``: each of the ``n_q - 1`` gets ``w_opr * 5 / (n_q - 1)``, so their total is the paper's
+#: ``5 * w_opr`` (1/4 with grid5's five OPRs) whatever the count; ``per_part``: each gets ``w_opr``.
+#: Both are ``w_opr`` itself for grid5 (``5 / 5 == 1.0`` exactly).
+OPR_WEIGHTINGS = ("paper_total", "per_part")
+PAPER_OPRS = 5  # grid5's other parts: the count the paper's w_opr = 1/20 was set for
+
+
+def opr_weight(w_opr: float, n_query_parts: int, weighting: str = "per_part") -> float:
+    """The NBNN weight of each non-full query part for a query of ``n_query_parts`` parts."""
+    if weighting == "per_part" or n_query_parts <= 1:
+        return float(w_opr)
+    if weighting == "paper_total":
+        return float(w_opr) * (PAPER_OPRS / (n_query_parts - 1))
+    raise ValueError(f"unknown opr_weighting {weighting!r}; choose from {OPR_WEIGHTINGS}")
+
 
 def part_distances(
     query_feats: Tensor,
@@ -59,7 +75,8 @@ def nbnn_scores(dist: Tensor, w_full: float = 1.0, w_opr: float = 1.0 / 20) -> T
     """``(n_q, M, n)`` distances -> ``(M,)`` NBNN image distances, lower = more similar.
 
     ``S(m) = w_full * min_k d[0, m, k] + w_opr * sum_{j>=1} min_k d[j, m, k]``: query part 0 is the full
-    image, every query part is matched to its nearest part of image ``m``.
+    image, every query part is matched to its nearest (real) part of image ``m``; ``w_opr`` here is the
+    weight of each part (:func:`opr_weight` gives it for a count).
     """
     nearest = dist.amin(dim=2)  # (n_q, M): each query part's nearest-neighbour distance in each image
     return nbnn_from_nearest(nearest, w_full, w_opr)

@@ -118,6 +118,7 @@ class LCDICDMethod:
     batch_images: PositiveInt
     cache_features: bool
     progress: bool
+    opr_weighting: Literal["paper_total", "per_part"] = "paper_total"
 
 
 @dataclass
@@ -163,6 +164,38 @@ class NoArguments:
 
 
 @dataclass
+class DenseProposals:
+    """``conf/proposal/dense.yaml``: one stride per window size, fractions of the image side."""
+
+    _target_: str
+    sizes: Annotated[list[Annotated[float, Min(0, open=True), Max(1)]], Len(1)]
+    strides: Annotated[list[Annotated[float, Min(0, open=True), Max(1)]], Len(1)]
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        if len(node["sizes"]) != len(node["strides"]):
+            raise ConfigError(
+                f"{key}.strides: need one stride per size, got {len(node['strides'])} strides for "
+                f"{len(node['sizes'])} sizes"
+            )
+
+
+@dataclass
+class RegionProposals:
+    """``conf/proposal/regions.yaml``."""
+
+    _target_: str
+    top_k: NonNegativeInt
+    delta: PositiveInt
+    min_area: Annotated[float, Min(0), Max(1)]
+    max_area: Annotated[float, Min(0, open=True), Max(1)]
+    max_aspect: Annotated[float, Min(1)]
+    nms_iou: Annotated[float, Min(0), Max(1)]
+    ring: Annotated[float, Min(0, open=True)]
+    colour: bool
+
+
+@dataclass
 class RRFFusion:
     """``conf/fusion/rrf.yaml``."""
 
@@ -189,6 +222,9 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.models.generic_ae.feature.GenericAEFeature": GenericAEFeature,
     "lcdicd_zoo.proposals.grid.Grid5Proposals": NoArguments,
     "lcdicd_zoo.proposals.grid.FullImageProposals": NoArguments,
+    "lcdicd_zoo.proposals.dense.DenseProposals": DenseProposals,
+    "lcdicd_zoo.proposals.regions.RegionProposals": RegionProposals,
+    "lcdicd_zoo.proposals.gt.GTProposals": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.HarmonicFusion": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.ArithmeticFusion": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.GeometricFusion": NoArguments,

@@ -21,7 +21,8 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.fusion.pooling import fuse_and_pool
-from lcdicd_zoo.models.lcdicd.map_index import encode_batch, prepare_map_index
+from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_ragged, prepare_map_index
+from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth, reads_image
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.retrieval.index import DenseIndex, MapIndex, NBNNWeights
 
@@ -41,6 +42,7 @@ class LCDICDDetector(ChangeDetector):
         w_full: float = 1.0,
         w_opr: float = 1.0 / 20,
         squared: bool = False,
+        opr_weighting: str = "paper_total",
         distance: str = "exact",
         rank_method: str = "count",
         batch_images: int = 16,
@@ -52,7 +54,9 @@ class LCDICDDetector(ChangeDetector):
             raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")
         self.proposal, self.feature, self.fusion, self.pooling = proposal, feature, fusion, pooling
         self.n_hypotheses = int(n_hypotheses)
-        self.weights = NBNNWeights(float(w_full), float(w_opr), bool(squared))
+        # opr_weighting: how w_opr generalises to a query's part count (docs/architecture.md §6.3)
+        self.weights = NBNNWeights(float(w_full), float(w_opr), bool(squared), str(opr_weighting))
+        self.weights.opr(2)  # an unknown opr_weighting fails here, not at the first query
         # index=dense (the default) is the one cdist matrix per query with these two knobs
         self.index = DenseIndex(distance, rank_method) if index is None else index
         self.batch_images, self.cache_features = int(batch_images), bool(cache_features)
@@ -61,7 +65,13 @@ class LCDICDDetector(ChangeDetector):
         self._grown = None
         self.map_from_cache = False
 
+    @property
+    def reads_ground_truth(self) -> bool:  # type: ignore[override]
+        """True with an oracle proposal (``gt``): the method then reads the query's annotations."""
+        return reads_ground_truth(self.proposal)
+
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
+        self.bench = bench  # an oracle proposal reads the query's annotations from it
         self.database, self.map_from_cache = prepare_map_index(
             bench,
             self.proposal,
@@ -88,14 +98,20 @@ class LCDICDDetector(ChangeDetector):
 
     def predict(self, query: Query) -> Prediction:
         gt = None if query.gt_reference_id is None else [int(query.gt_reference_id)]  # GT viewpoint
-        return self.locate(query.image, allowed_ids=query.database_ids, hypothesis_ids=gt)
+        anns = self.bench.annotations_of(query.record.id) if self.reads_ground_truth else None
+        return self.locate(query.image, allowed_ids=query.database_ids, hypothesis_ids=gt, annotations=anns)
 
-    def encode(self, image: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """A (3, H, W) image in [0, 1] -> its (n, 4) OPR boxes and (n, D) part features."""
+    def encode(
+        self, image: torch.Tensor, annotations: list | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """A (3, H, W) image in [0, 1] -> its (n, 4) OPR boxes and (n, D) part features (``annotations``:
+        the image's own, read only by an oracle proposal)."""
         dev = self.index_device
-        h, w = image.shape[-2:]
-        boxes = self.proposal(w, h).to(dev)  # one set of OPRs for the crops and for the fusion
-        return boxes, encode_batch(image[None].to(dev), self.proposal, self.feature, boxes)[0]
+        image = image.to(dev)
+        boxes = proposal_boxes(self.proposal, image, annotations).to(dev)  # for the crops and the fusion
+        if reads_image(self.proposal):
+            return boxes, encode_ragged(image[None], [boxes], self.feature)[0]
+        return boxes, encode_batch(image[None], self.proposal, self.feature, boxes)[0]
 
     @property
     def index_device(self) -> torch.device:
@@ -110,15 +126,16 @@ class LCDICDDetector(ChangeDetector):
         allowed_ids: torch.Tensor | None = None,
         hypothesis_ids: list[int] | None = None,
         n_hypotheses: int | None = None,
+        annotations: list | None = None,
     ) -> Prediction:
         """LCD + ICD of one (3, H, W) image against the map index (``allowed_ids``: only those images;
         ``hypothesis_ids``: score these instead of searching); the one path of :meth:`predict` and of
-        the online map (:mod:`lcdicd_zoo.online`)."""
+        the online map (:mod:`lcdicd_zoo.online`); ``annotations``: the query's, for an oracle proposal)."""
         if self.index.database is None:
             raise RuntimeError("prepare() first")
         h, w = image.shape[-2:]
         t0 = time.perf_counter()
-        boxes, feats = self.encode(image)
+        boxes, feats = self.encode(image, annotations)
         t1 = time.perf_counter()
         allowed = None if allowed_ids is None else allowed_ids.to(feats.device)
         found = self.index.lcd(

@@ -1,8 +1,9 @@
 """The map's bag-of-local-features: every map image's OPR features, computed once and cached on disk.
 
-Cache entry: ``<cache>/features/map-<key>/features.pt`` with ``ids`` (M,) and ``feats`` (M, n, D)
-float32, where the key hashes the benchmark's content (annotations and images), the extractor's
-fingerprint (config and weights) and the proposal method's config
+Cache entry: ``<cache>/features/map-<key>/features.pt`` with ``ids`` (M,), ``feats`` (M, n, D)
+float32 and, when part counts differ per image (a ragged map), ``valid`` (M, n) bool, where the key
+hashes the benchmark's content (annotations and images), the extractor's fingerprint (config and
+weights) and the proposal method's config
 (:func:`lcdicd_zoo.configs.fingerprint`), so a second ``eval`` does not re-encode the map and any
 change re-encodes it. The entry's manifest records that payload and the file's sha256; it is verified
 on every load and built by one process at a time (:func:`lcdicd_zoo.store.obtain`).
@@ -13,8 +14,9 @@ from __future__ import annotations
 import logging
 import time
 from collections import defaultdict
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import torch
 from tqdm.auto import tqdm
@@ -25,6 +27,7 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth, reads_image
 from lcdicd_zoo.proposals.grid import crop_boxes
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.store import obtain
@@ -34,7 +37,7 @@ FEATURES = "features.pt"
 
 log = logging.getLogger(__name__)
 
-Proposal = Callable[[int, int], torch.Tensor]
+Proposal = Any  # a proposal method (lcdicd_zoo.proposals.base) or a plain (width, height) callable
 
 
 @torch.no_grad()
@@ -43,12 +46,22 @@ def encode_batch(
 ) -> torch.Tensor:
     """(B, 3, H, W) images of one size -> (B, n, D) features of their n OPR crops, one forward pass.
 
-    ``boxes``: the proposal's (n, 4) boxes for this size when the caller already has them.
+    ``boxes``: the (n, 4) boxes shared by the batch (default: a size-only proposal's for this size).
     """
-    b, _, h, w = images.shape
-    boxes = (proposal(w, h) if boxes is None else boxes).to(images.device)
+    b = images.shape[0]
+    boxes = (proposal_boxes(proposal, images[0]) if boxes is None else boxes).to(images.device)
     crops = crop_boxes(images, boxes, extractor.input_size)
     return extractor(crops).reshape(b, boxes.shape[0], -1)
+
+
+@torch.no_grad()
+def encode_ragged(
+    images: torch.Tensor, boxes: list[torch.Tensor], extractor: FeatureExtractor
+) -> list[torch.Tensor]:
+    """(B, 3, H, W) images of one size, a list of B ``(n_b, 4)`` box sets -> B ``(n_b, D)`` features,
+    one crop call and one forward pass."""
+    feats = extractor(crop_boxes(images, [b.to(images.device) for b in boxes], extractor.input_size))
+    return list(feats.reshape(feats.shape[0], -1).split([b.shape[0] for b in boxes]))
 
 
 def encode_images(
@@ -61,26 +74,36 @@ def encode_images(
     device: str = "cpu",
     progress: bool = True,
 ) -> FeatureDatabase:
-    """Features of the images ``ids`` (grouped by size, batched), as a database in ascending id order."""
+    """Features of the images ``ids`` (grouped by size, batched), as a database in ascending id order.
+
+    A size-only proposal crops each batch with one box set; an image-reading one (``regions``, ``gt``:
+    the image's own annotations) gets each image's boxes, so the database may be ragged.
+    """
     ids = sorted(int(i) for i in ids)
     by_size: dict[tuple[int, int], list[int]] = defaultdict(list)
     for i in ids:
         rec = bench.image(i)
         by_size[(rec.height, rec.width)].append(i)
+    per_image, oracle = reads_image(proposal), reads_ground_truth(proposal)
     feats: dict[int, torch.Tensor] = {}
     bar = tqdm(total=len(ids), desc="encode map", unit="img", disable=not progress, leave=False)
     for group in by_size.values():
         for start in range(0, len(group), batch_images):
             chunk = group[start : start + batch_images]
             images = torch.stack([to_tensor(bench.load_image(i)) for i in chunk]).to(device)
-            for i, f in zip(chunk, encode_batch(images, proposal, extractor).cpu(), strict=True):
-                feats[i] = f
+            if per_image:
+                boxes = [
+                    proposal_boxes(proposal, im, bench.annotations_of(i) if oracle else None)
+                    for i, im in zip(chunk, images, strict=True)
+                ]
+                encoded = encode_ragged(images, boxes, extractor)
+            else:
+                encoded = list(encode_batch(images, proposal, extractor, proposal_boxes(proposal, images[0])))
+            for i, f in zip(chunk, encoded, strict=True):
+                feats[i] = f.cpu().float()
             bar.update(len(chunk))
     bar.close()
-    n_parts = {f.shape[0] for f in feats.values()}
-    if len(n_parts) != 1:
-        raise ValueError(f"the proposal method gave different part counts per image size: {sorted(n_parts)}")
-    return FeatureDatabase(torch.tensor(ids, dtype=torch.long), torch.stack([feats[i] for i in ids]).float())
+    return FeatureDatabase.from_parts(ids, [feats[i] for i in ids])
 
 
 def map_cache_payload(
@@ -122,7 +145,10 @@ def map_database(
 
     def build(tmp: Path) -> dict:
         db = encode()
-        torch.save({"ids": db.ids, "feats": db.feats}, tmp / FEATURES)
+        data = {"ids": db.ids, "feats": db.feats}
+        if db.valid is not None:  # a ragged map: which part slots are real
+            data["valid"] = db.valid
+        torch.save(data, tmp / FEATURES)
         encoded.append(db)
         return {"kind": "map_features", "n_images": db.num_images, "n_parts": db.num_parts}
 
@@ -132,7 +158,7 @@ def map_database(
         return encoded[0], False
     try:
         data = torch.load(entry / FEATURES, weights_only=True)
-        db = FeatureDatabase(data["ids"], data["feats"])
+        db = FeatureDatabase(data["ids"], data["feats"], data.get("valid"))
     except Exception as exc:  # noqa: BLE001 - verified bytes that do not load: report the file
         name = type(exc).__name__
         raise UserError(f"{entry / FEATURES}: not a readable map-feature file ({name})") from exc
@@ -170,12 +196,14 @@ def prepare_map_index(
         on_mismatch=context.on_mismatch,
     )
     log.info(
-        "%s: map of %d images x %d parts x %d-d features (%s, %.1f s)",
+        "%s: map of %d images x %d parts (%d in all) x %d-d features (%s, %.1f s)",
         owner,
         database.num_images,
         database.num_parts,
+        database.num_entries,
         database.feats.shape[-1],
         "cache" if from_cache else "encoded",
         time.perf_counter() - t0,
     )
-    return FeatureDatabase(database.ids, database.feats.to(context.device)), from_cache
+    valid = None if database.valid is None else database.valid.to(context.device)
+    return FeatureDatabase(database.ids, database.feats.to(context.device), valid), from_cache

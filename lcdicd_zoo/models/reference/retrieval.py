@@ -22,7 +22,8 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import Query
 from lcdicd_zoo.features.base import FeatureExtractor
-from lcdicd_zoo.models.lcdicd.map_index import encode_batch, prepare_map_index
+from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_ragged, prepare_map_index
+from lcdicd_zoo.proposals.base import proposal_boxes, reads_image
 from lcdicd_zoo.retrieval.database import FeatureDatabase, lcd_search
 
 
@@ -42,6 +43,7 @@ class ReferenceRetrieval:
         w_full: float = 1.0,
         w_opr: float = 1.0 / 20,
         squared: bool = False,
+        opr_weighting: str = "paper_total",
         distance: str = "exact",
         batch_images: int = 16,
         cache_features: bool = True,
@@ -55,6 +57,7 @@ class ReferenceRetrieval:
             "w_full": float(w_full),
             "w_opr": float(w_opr),
             "squared": bool(squared),
+            "opr_weighting": str(opr_weighting),
             "distance": distance,
         }
         self.batch_images, self.cache_features, self.progress = (
@@ -83,7 +86,12 @@ class ReferenceRetrieval:
         if self.database is None:
             raise RuntimeError("prepare() first")
         dev = self.database.feats.device
-        feats = encode_batch(query.image[None].to(dev), self.proposal, self.feature)[0]
+        image = query.image.to(dev)  # an oracle proposal (gt) gets no annotations here: grid5
+        boxes = proposal_boxes(self.proposal, image)
+        if reads_image(self.proposal):
+            feats = encode_ragged(image[None], [boxes], self.feature)[0]
+        else:
+            feats = encode_batch(image[None], self.proposal, self.feature, boxes)[0]
         db = self.database.subset(query.database_ids.to(dev))
         found = lcd_search(feats, db, self.n_hypotheses, **self.search)
         return found.hypothesis_ids.cpu(), found.hypothesis_scores.cpu()

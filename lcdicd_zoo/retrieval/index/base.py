@@ -12,15 +12,22 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.retrieval.database import FeatureDatabase
+from lcdicd_zoo.retrieval.nbnn import opr_weight
 
 
 @dataclass(frozen=True)
 class NBNNWeights:
-    """How an NBNN image distance is summed (§6.3): the detector's ``w_full``, ``w_opr``, ``squared``."""
+    """How an NBNN image distance is summed (§6.3): the detector's ``w_full``, ``w_opr``, ``squared``
+    and ``opr_weighting`` (how ``w_opr`` generalises to another part count)."""
 
     w_full: float = 1.0
     w_opr: float = 1.0 / 20
     squared: bool = False
+    opr_weighting: str = "per_part"
+
+    def opr(self, n_query_parts: int) -> float:
+        """The weight of each non-full part of a query of ``n_query_parts`` parts."""
+        return opr_weight(self.w_opr, n_query_parts, self.opr_weighting)
 
 
 @dataclass
@@ -51,7 +58,8 @@ class MapIndex(ABC):
     def database(self) -> FeatureDatabase | None:
         """The map as a :class:`FeatureDatabase` (views of the buffers), or None when empty."""
         if self._view is None and self._size:
-            self._view = FeatureDatabase(self._ids[: self._size], self._feats[: self._size], self._valid)
+            valid = None if self._valid is None else self._valid[: self._size]
+            self._view = FeatureDatabase(self._ids[: self._size], self._feats[: self._size], valid)
         return self._view
 
     @database.setter
@@ -68,23 +76,49 @@ class MapIndex(ABC):
         self.add(database)
 
     def add(self, database: FeatureDatabase) -> None:
-        """Append ``database``'s images (ids new to the map) to the map."""
+        """Append ``database``'s images (ids new to the map) to the map.
+
+        Part counts may differ: the map keeps ``n`` = the largest count so far and a ``valid`` mask
+        (padded slots zero); a wider image widens the buffers once (a copy), narrower ones are padded.
+        """
         if self._size == 0:
             self.database = database
         else:
-            if self._valid is not None or database.valid is not None:
-                raise ValueError("padded databases (valid masks) cannot be appended to")
+            n_old, n_new = self._feats.shape[1], database.num_parts
+            if n_new > n_old:  # widen the part slots: pad the map's images
+                self._feats = torch.nn.functional.pad(self._feats, (0, 0, 0, n_new - n_old))
+                self._valid = self._valid_or_all(n_old, self._feats.shape[0])
+                self._valid = torch.nn.functional.pad(self._valid, (0, n_new - n_old), value=False)
+            n = self._feats.shape[1]
+            feats, valid = database.feats, database.valid
+            if n_new < n or (valid is not None and self._valid is None):
+                self._valid = self._valid_or_all(n, self._feats.shape[0])
+                feats = torch.nn.functional.pad(feats, (0, 0, 0, n - n_new))
+                valid = database.counts[:, None] > torch.arange(n, device=database.ids.device)[None]
             need = self._size + database.num_images
             if need > self._ids.shape[0]:  # grow the buffers geometrically
                 cap = max(need, 2 * self._ids.shape[0])
                 ids = self._ids.new_empty(cap)
-                feats = self._feats.new_empty((cap, *self._feats.shape[1:]))
-                ids[: self._size], feats[: self._size] = self._ids[: self._size], self._feats[: self._size]
-                self._ids, self._feats = ids, feats
+                grown = self._feats.new_zeros((cap, *self._feats.shape[1:]))
+                ids[: self._size], grown[: self._size] = self._ids[: self._size], self._feats[: self._size]
+                self._ids, self._feats = ids, grown
+                if self._valid is not None:
+                    mask = self._valid.new_zeros((cap, n))
+                    mask[: self._size] = self._valid[: self._size]
+                    self._valid = mask
             self._ids[self._size : need] = database.ids.to(self._ids.device)
-            self._feats[self._size : need] = database.feats.to(self._feats.device)
+            self._feats[self._size : need] = feats.to(self._feats.device)
+            if self._valid is not None:
+                new_valid = torch.ones(database.num_images, n, dtype=torch.bool) if valid is None else valid
+                self._valid[self._size : need] = new_valid.to(self._valid.device)
             self._size, self._view = need, None  # the next view checks the ids are unique
         self._added(database)
+
+    def _valid_or_all(self, n: int, rows: int) -> Tensor:
+        """The (capacity, n) valid mask, all true where the map had none."""
+        if self._valid is not None:
+            return self._valid
+        return torch.ones(rows, n, dtype=torch.bool, device=self._feats.device)
 
     def _added(self, database: FeatureDatabase) -> None:  # noqa: B027 - optional hook
         """Backend hook after ``add`` (e.g. insert into a faiss index)."""

@@ -37,6 +37,7 @@ class DenseIndex(MapIndex):
             w_opr=weights.w_opr,
             squared=weights.squared,
             distance=self.distance,
+            opr_weighting=weights.opr_weighting,
         )
         return Found(found.hypothesis_ids, found.hypothesis_scores, db.num_entries, found)
 

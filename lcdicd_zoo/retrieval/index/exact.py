@@ -62,13 +62,16 @@ class ExactIndex(MapIndex):
         self._norms: Tensor | None = None  # (M, n) squared norms, kept up to date by add()
 
     def _added(self, database: FeatureDatabase) -> None:
-        norms = database.feats.square().sum(dim=2)
+        n = self._feats.shape[1]  # the map's part slots after add() (padded slots: zero features)
+        norms = torch.nn.functional.pad(database.feats.square().sum(dim=2), (0, n - database.num_parts))
         if self._norms is None or self.num_images == database.num_images:  # build(): fresh
             self._norms = norms
             return
+        if self._norms.shape[1] < n:  # the map was widened: its padded slots have norm 0
+            self._norms = torch.nn.functional.pad(self._norms, (0, n - self._norms.shape[1]))
         old = self.num_images - database.num_images
         if self._norms.shape[0] < self.num_images:  # grow geometrically, as the feature buffers do
-            grown = self._norms.new_empty((max(self.num_images, 2 * self._norms.shape[0]), norms.shape[1]))
+            grown = self._norms.new_empty((max(self.num_images, 2 * self._norms.shape[0]), n))
             grown[:old] = self._norms[:old]
             self._norms = grown
         self._norms[old : self.num_images] = norms.to(self._norms.device)
@@ -117,7 +120,7 @@ class ExactIndex(MapIndex):
         hypothesis_ids: Tensor | list[int] | None = None,
     ) -> Found:
         db = self._require()
-        dev = db.feats.device
+        dev, n_q = db.feats.device, query_feats.shape[0]
         rows = None if allowed_ids is None else db.rows_of(allowed_ids.to(dev))
         d2 = self._gemm(query_feats, db, rows)
         rows = torch.arange(db.num_images, device=dev) if rows is None else rows
@@ -128,13 +131,13 @@ class ExactIndex(MapIndex):
             near, pos = self._candidates(d2, tau, n_hypotheses, weights)
             exact = self._exact(query_feats, db, rows[pos], weights.squared)
             near[:, pos] = exact.amin(dim=2)  # the dense path's values where they can matter
-            scores = nbnn_from_nearest(near, weights.w_full, weights.w_opr)[pos]  # the dense path's width
+            scores = nbnn_from_nearest(near, weights.w_full, weights.opr(n_q))[pos]  # the dense path's width
             order, scores = top_hypotheses(scores, n_hypotheses)
             hyp_rows, t = rows[pos[order]], exact[:, order].amin(dim=2)
         else:
             hyp_rows = db.rows_of(hypothesis_ids)
             exact = self._exact(query_feats, db, hyp_rows, weights.squared)
-            scores, t = nbnn_scores(exact, weights.w_full, weights.w_opr), exact.amin(dim=2)
+            scores, t = nbnn_scores(exact, weights.w_full, weights.opr(n_q)), exact.amin(dim=2)
         entries = rows.numel() * db.num_parts if db.valid is None else int(db.valid[rows].sum())
         state = _State(d2, tau, t, rows, query_feats, weights.squared)
         return Found(db.ids[hyp_rows], scores, entries, state)
@@ -151,8 +154,9 @@ class ExactIndex(MapIndex):
         if not weights.squared:
             lo, hi = lo.sqrt(), hi.sqrt()
         n_q = d2.shape[0]
-        s_lo = (weights.w_full * lo[0] + weights.w_opr * lo[1:].sum(dim=0)) * (1 - SLACK * n_q)
-        s_hi = (weights.w_full * hi[0] + weights.w_opr * hi[1:].sum(dim=0)) * (1 + SLACK * n_q)
+        w_opr = weights.opr(n_q)
+        s_lo = (weights.w_full * lo[0] + w_opr * lo[1:].sum(dim=0)) * (1 - SLACK * n_q)
+        s_hi = (weights.w_full * hi[0] + w_opr * hi[1:].sum(dim=0)) * (1 + SLACK * n_q)
         y = min(n_hypotheses, s_hi.numel())
         if n_hypotheses < 1:
             raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")

@@ -89,12 +89,19 @@ class FaissIndex(MapIndex):
         return faiss.IndexIVFPQ(quantizer, dim, self.nlist, self.pq_m, self.pq_bits)
 
     def _added(self, database: FeatureDatabase) -> None:
-        if database.valid is not None:
-            raise ValueError("the faiss backends need unpadded databases (valid=None)")
         if self.num_images == database.num_images:  # build(): a fresh index
             self.index, self._pending = self._new_index(database.feats.shape[2]), []
+            self._entry_row = torch.empty(0, dtype=torch.long)
+            self._entry_slot = torch.empty(0, dtype=torch.long)
         self._set_threads()
-        entries = database.feats.reshape(-1, database.feats.shape[2]).detach().cpu().numpy()
+        # only real parts go in (a ragged map's padded slots do not); faiss label l is entry
+        # (map row _entry_row[l], part slot _entry_slot[l])
+        valid = database.counts.cpu()[:, None] > torch.arange(database.num_parts)[None]
+        rows = torch.arange(self.num_images - database.num_images, self.num_images)[:, None]
+        slots = torch.arange(database.num_parts)[None]
+        self._entry_row = torch.cat([self._entry_row, rows.expand_as(valid)[valid]])
+        self._entry_slot = torch.cat([self._entry_slot, slots.expand_as(valid)[valid]])
+        entries = database.feats.detach().cpu()[valid].numpy()
         entries = np.ascontiguousarray(entries, dtype=np.float32)
         if self.index.is_trained:
             self.index.add(entries)
@@ -144,42 +151,45 @@ class FaissIndex(MapIndex):
             raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")
         self._set_threads()
         self.ensure_trained()
-        n = db.num_parts
         rows_ok = None
         if allowed_ids is not None:
             rows_ok = torch.zeros(db.num_images, dtype=torch.bool)
             rows_ok[db.rows_of(allowed_ids.to(db.ids.device)).cpu()] = True
-        entries_ok = None if rows_ok is None else rows_ok.repeat_interleave(n)
+        entries_ok = None if rows_ok is None else rows_ok[self._entry_row]
         q = np.ascontiguousarray(query_feats.detach().cpu().numpy(), dtype=np.float32)
         dist, labels = self.index.search(q, self.depth, params=self._params(entries_ok))
         labels_t = torch.from_numpy(labels)
         dev = db.feats.device
-        dist_t = self._listed(query_feats, db, labels_t.to(dev), weights.squared)
+        dist_t = self._listed(query_feats, db, self._entries(labels_t), labels_t, weights.squared)
+        w_opr = weights.opr(query_feats.shape[0])
         if hypothesis_ids is None:
-            cand = torch.unique(labels_t[labels_t >= 0] // n).to(dev)  # ascending map rows
+            cand = torch.unique(self._entry_row[labels_t[labels_t >= 0]]).to(dev)  # ascending map rows
             exact = self._exact(query_feats, db, cand, weights.squared)
-            order, scores = top_hypotheses(nbnn_scores(exact, weights.w_full, weights.w_opr), n_hypotheses)
+            order, scores = top_hypotheses(nbnn_scores(exact, weights.w_full, w_opr), n_hypotheses)
             hyp_rows, t = cand[order], exact[:, order].amin(dim=2)
         else:
             hyp_rows = db.rows_of(hypothesis_ids)
             exact = self._exact(query_feats, db, hyp_rows, weights.squared)
-            scores, t = nbnn_scores(exact, weights.w_full, weights.w_opr), exact.amin(dim=2)
-        searched = db.num_images if rows_ok is None else int(rows_ok.sum())
-        return Found(db.ids[hyp_rows], scores, searched * n, _State(dist_t, t.cpu()))
+            scores, t = nbnn_scores(exact, weights.w_full, w_opr), exact.amin(dim=2)
+        searched = self._entry_row.numel() if entries_ok is None else int(entries_ok.sum())
+        return Found(db.ids[hyp_rows], scores, searched, _State(dist_t, t.cpu()))
+
+    def _entries(self, labels: Tensor) -> tuple[Tensor, Tensor]:
+        """(map rows, part slots) of faiss labels (-1, "none", read as label 0)."""
+        ok = labels.clamp_min(0)
+        return self._entry_row[ok], self._entry_slot[ok]
 
     @staticmethod
-    def _listed(query: Tensor, db: FeatureDatabase, labels: Tensor, squared: bool) -> Tensor:
+    def _listed(
+        query: Tensor, db: FeatureDatabase, entries: tuple[Tensor, Tensor], labels: Tensor, squared: bool
+    ) -> Tensor:
         """(n_q, depth) exact (cdist) distances of each part's listed entries, +inf where none."""
-        flat = db.feats.reshape(-1, db.feats.shape[2])
-        ok = labels.clamp_min(0)
-        d = torch.stack(
-            [
-                torch.cdist(query[j : j + 1], flat[ok[j]], compute_mode="donot_use_mm_for_euclid_dist")[0]
-                for j in range(query.shape[0])
-            ]
-        )
+        dev = db.feats.device
+        listed = db.feats[entries[0].to(dev), entries[1].to(dev)]  # (n_q, depth, D)
+        # one batched cdist: batch j is query part j against its own list (no loop over parts)
+        d = torch.cdist(query[:, None, :], listed, compute_mode="donot_use_mm_for_euclid_dist")[:, 0]
         d = d.square() if squared else d
-        return d.masked_fill(labels < 0, float("inf")).cpu()
+        return d.masked_fill(labels.to(dev) < 0, float("inf")).cpu()
 
     @staticmethod
     def _exact(query: Tensor, db: FeatureDatabase, rows: Tensor, squared: bool) -> Tensor:
@@ -187,7 +197,10 @@ class FaissIndex(MapIndex):
             query, db.feats[rows].reshape(-1, db.feats.shape[2]), compute_mode="donot_use_mm_for_euclid_dist"
         )
         d = d.square() if squared else d
-        return d.reshape(query.shape[0], rows.numel(), -1)
+        d = d.reshape(query.shape[0], rows.numel(), -1)
+        if db.valid is not None:  # padded slots never match
+            d = d.masked_fill(~db.valid[rows][None], float("inf"))
+        return d
 
     def ranks(self, found: Found) -> Tensor:
         st: _State = found.state
