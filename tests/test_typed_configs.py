@@ -81,3 +81,18 @@ def test_the_python_api_validates_too(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"^eval.cell_px: expected a positive int, got 0$"):
         run(cfg)
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(
+    ("override", "match"),
+    [
+        ("method.lcdicd.opr_weighting=total", r"^method.lcdicd.opr_weighting: expected"),
+        ("proposal.strides=[0.25,0.5,0.5]", r"^proposal.strides: need one stride per size"),
+        ("proposal.sizes=[1.5,0.5]", r"^proposal.sizes"),
+    ],
+)
+def test_proposal_and_nbnn_weighting_keys_are_checked(override: str, match: str) -> None:
+    """The new keys are in the closed schema: a wrong value is one line naming the key."""
+    validate("eval", compose("eval", ["proposal=dense"]))
+    with pytest.raises(ConfigError, match=match):
+        validate("eval", compose("eval", ["proposal=dense", override]))
