@@ -94,7 +94,8 @@ class MapIndex(ABC):
             if n_new < n or (valid is not None and self._valid is None):
                 self._valid = self._valid_or_all(n, self._feats.shape[0])
                 feats = torch.nn.functional.pad(feats, (0, 0, 0, n - n_new))
-                valid = database.counts[:, None] > torch.arange(n, device=database.ids.device)[None]
+                real = torch.ones_like(database.feats[:, :, 0], dtype=torch.bool) if valid is None else valid
+                valid = torch.nn.functional.pad(real, (0, n - n_new), value=False)
             need = self._size + database.num_images
             if need > self._ids.shape[0]:  # grow the buffers geometrically
                 cap = max(need, 2 * self._ids.shape[0])

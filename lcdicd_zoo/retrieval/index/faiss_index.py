@@ -96,7 +96,8 @@ class FaissIndex(MapIndex):
         self._set_threads()
         # only real parts go in (a ragged map's padded slots do not); faiss label l is entry
         # (map row _entry_row[l], part slot _entry_slot[l])
-        valid = database.counts.cpu()[:, None] > torch.arange(database.num_parts)[None]
+        valid = database.valid
+        valid = torch.ones(database.feats.shape[:2], dtype=torch.bool) if valid is None else valid.cpu()
         rows = torch.arange(self.num_images - database.num_images, self.num_images)[:, None]
         slots = torch.arange(database.num_parts)[None]
         self._entry_row = torch.cat([self._entry_row, rows.expand_as(valid)[valid]])
