@@ -13,10 +13,10 @@ Models:
   Config: conf/experiment/zoo_ae_baseline.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 4.2
-    Prepare time (s): 0.09
-    Predict time (ms/query): 12.04
-    Command: python -m lcdicd_zoo eval +experiment=zoo_ae_baseline
+    Run time (s): 237.5
+    Prepare time (s): 222.11
+    Predict time (ms/query): 24.21
+    Command: python -m lcdicd_zoo leaderboard
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -41,3 +41,22 @@ Models:
       top-20% cov>=25%: 46.8487
       pixel AUROC: 0.5404
       pixel AP: 0.1003
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: gt_viewpoint
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 6.3025
+      top-5% cov>=25%: 14.7059
+      top-10% cov>=50%: 13.8655
+      top-10% cov>=25%: 22.479
+      top-15% cov>=50%: 18.2773
+      top-15% cov>=25%: 29.6218
+      top-20% cov>=50%: 25.2101
+      top-20% cov>=25%: 39.2857
+      pixel AUROC: 0.5077
+      pixel AP: 0.091

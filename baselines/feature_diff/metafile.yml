@@ -10,3 +10,55 @@ Models:
 - Name: feature_diff
   In Collection: feature_diff
   Config: conf/experiment/zoo_feature_diff.yaml
+  Metadata:
+    Hardware: 2 x Intel(R) Xeon(R) Processor
+    Run time (s): 203.3
+    Prepare time (s): 0.05
+    Predict time (ms/query): 765.0
+    Command: python -m lcdicd_zoo leaderboard
+    Packages:
+      lcdicd_zoo: 0.1.0
+      torch: 2.14.1
+      lightning: 2.6.6
+  Results:
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: simultaneous
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 6.9328
+      top-5% cov>=25%: 16.3866
+      top-10% cov>=50%: 12.605
+      top-10% cov>=25%: 28.3613
+      top-15% cov>=50%: 20.3782
+      top-15% cov>=25%: 38.6555
+      top-20% cov>=50%: 27.521
+      top-20% cov>=25%: 46.0084
+      LCD recall@1: 9.1667
+      LCD recall@5: 17.0833
+      LCD recall@10: 24.1667
+      pixel AUROC: 0.5458
+      pixel AP: 0.1097
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: gt_viewpoint
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 4.2017
+      top-5% cov>=25%: 12.605
+      top-10% cov>=50%: 10.9244
+      top-10% cov>=25%: 27.3109
+      top-15% cov>=50%: 20.3782
+      top-15% cov>=25%: 42.2269
+      top-20% cov>=50%: 29.2017
+      top-20% cov>=25%: 52.3109
+      pixel AUROC: 0.5699
+      pixel AP: 0.0994

@@ -14,10 +14,10 @@ Models:
   Config: conf/experiment/zoo_lcdicd.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 11.1
-    Prepare time (s): 0.07
-    Predict time (ms/query): 39.79
-    Command: python -m lcdicd_zoo eval +experiment=zoo_lcdicd
+    Run time (s): 73.4
+    Prepare time (s): 0.08
+    Predict time (ms/query): 208.87
+    Command: python -m lcdicd_zoo leaderboard
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -45,3 +45,22 @@ Models:
       LCD recall@10: 24.1667
       pixel AUROC: 0.5182
       pixel AP: 0.0828
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: gt_viewpoint
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 4.4118
+      top-5% cov>=25%: 4.4118
+      top-10% cov>=50%: 7.3529
+      top-10% cov>=25%: 7.563
+      top-15% cov>=50%: 11.7647
+      top-15% cov>=25%: 12.1849
+      top-20% cov>=50%: 16.3866
+      top-20% cov>=25%: 17.0168
+      pixel AUROC: 0.4996
+      pixel AP: 0.08

@@ -12,3 +12,55 @@ Models:
 - Name: pca_kmeans
   In Collection: pca_kmeans
   Config: conf/experiment/zoo_pca_kmeans.yaml
+  Metadata:
+    Hardware: 2 x Intel(R) Xeon(R) Processor
+    Run time (s): 1047.7
+    Prepare time (s): 0.05
+    Predict time (ms/query): 4152.5
+    Command: python -m lcdicd_zoo leaderboard
+    Packages:
+      lcdicd_zoo: 0.1.0
+      torch: 2.14.1
+      lightning: 2.6.6
+  Results:
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: simultaneous
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 12.395
+      top-5% cov>=25%: 23.5294
+      top-10% cov>=50%: 21.2185
+      top-10% cov>=25%: 34.4538
+      top-15% cov>=50%: 27.521
+      top-15% cov>=25%: 45.7983
+      top-20% cov>=50%: 35.5042
+      top-20% cov>=25%: 53.9916
+      LCD recall@1: 9.1667
+      LCD recall@5: 17.0833
+      LCD recall@10: 24.1667
+      pixel AUROC: 0.5661
+      pixel AP: 0.1246
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: gt_viewpoint
+      db_size: 100
+      n_hypotheses: 10
+      cell_px: 10
+      mode: coverage
+    Metrics:
+      top-5% cov>=50%: 2.3109
+      top-5% cov>=25%: 14.916
+      top-10% cov>=50%: 15.9664
+      top-10% cov>=25%: 50.4202
+      top-15% cov>=50%: 38.4454
+      top-15% cov>=25%: 76.4706
+      top-20% cov>=50%: 67.437
+      top-20% cov>=25%: 88.8655
+      pixel AUROC: 0.7288
+      pixel AP: 0.1805
