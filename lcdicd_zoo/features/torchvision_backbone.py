@@ -10,8 +10,13 @@ Nothing is downloaded unless asked for. ``weights`` is
   stops with a message saying where to put the file instead.
 
 ``feature_map(images)``: the ImageNet-standardised images at their own size through the network up
-to ``layer`` — (B, C, h, w). ``forward(crops)``: the crops (resized by the caller to ``input_size``)
-through the same layers, global-average-pooled and L2-normalised (``normalize``) — (B, C).
+to ``layer`` — (B, C, h, w); ``layer=last`` is the last child before the network's pooling and
+classifier (``layer4`` of a ResNet, ``features`` of VGG, MobileNet and EfficientNet). ``forward(crops)``:
+the crops (resized by the caller to ``input_size``) through the same layers, pooled over the locations
+and L2-normalised (``normalize``) — (B, C). ``pool=gem`` (the default): generalised mean
+``(mean_loc max(x, eps)^p)^(1/p)`` (Radenović et al. 2018, fixed ``p``; ``p = 1`` is the mean of the
+clamped map, ``p → ∞`` the max), the image-retrieval standard, which weights a channel's strongest
+responses; ``pool=avg``: the plain global average (the classifier's own pooling, the former behaviour).
 """
 
 from __future__ import annotations
@@ -67,8 +72,22 @@ def torchvision_weights(arch: str, name: str) -> dict[str, torch.Tensor]:
         ) from None
 
 
-def build_body(arch: str, layer: str) -> nn.Module:
-    """The torchvision model ``arch`` (random initialisation) truncated after its child module ``layer``."""
+#: child modules that start a classification head: ``layer=last`` stops before the first of them
+HEAD = ("avgpool", "fc", "classifier")
+
+
+def last_layer(model: nn.Module) -> str:
+    """The last top-level child before the pooling / classifier head (``layer=last``)."""
+    names = [name for name, _ in model.named_children()]
+    body = names[: min([names.index(h) for h in HEAD if h in names], default=len(names))]
+    if not body:
+        raise ConfigError(f"feature.layer=last: no child module before the head in {names}")
+    return body[-1]
+
+
+def build_body(arch: str, layer: str) -> tuple[nn.Module, str]:
+    """The torchvision model ``arch`` (random initialisation) and the child module ``layer`` it is cut
+    after (``last``: resolved by :func:`last_layer`)."""
     import torchvision
 
     try:
@@ -76,9 +95,16 @@ def build_body(arch: str, layer: str) -> nn.Module:
     except ValueError as exc:
         raise ConfigError(f"feature.arch={arch}: {exc}") from None
     children = dict(model.named_children())
+    if layer == "last":
+        layer = last_layer(model)
     if layer not in children:
         raise ConfigError(f"feature.layer={layer}: {arch} has the child modules {list(children)}")
-    return model
+    return model, layer
+
+
+def gem(x: torch.Tensor, p: float, eps: float = 1e-6) -> torch.Tensor:
+    """(B, C, h, w) -> (B, C): ``(mean over h, w of max(x, eps)^p)^(1/p)``."""
+    return x.clamp(min=eps).pow(p).mean(dim=(2, 3)).pow(1.0 / p)
 
 
 class TorchvisionBackbone(FeatureExtractor):
@@ -92,14 +118,21 @@ class TorchvisionBackbone(FeatureExtractor):
         size: Sequence[int] = (224, 224),
         normalize: bool = True,
         seed: int = 0,
+        pool: str = "gem",
+        p: float = 3.0,
     ) -> None:
         super().__init__()
-        self.arch, self.layer, self.normalize, self.seed = str(arch), str(layer), bool(normalize), int(seed)
+        self.arch, self.normalize, self.seed = str(arch), bool(normalize), int(seed)
+        if pool not in ("gem", "avg"):
+            raise ConfigError(f"feature.pool={pool}: expected gem or avg")
+        if not float(p) > 0:
+            raise ConfigError(f"feature.p={p}: the GeM exponent must be > 0")
+        self.pool, self.p = str(pool), float(p)
         self.input_size = (int(size[0]), int(size[1]))
         self.weights = str(weights)
         with torch.random.fork_rng():
             torch.manual_seed(self.seed)
-            model = build_body(self.arch, self.layer)
+            model, self.layer = build_body(self.arch, str(layer))
         if self.weights == "random":
             self.weights_id = f"random:{self.seed}"
         elif Path(self.weights).suffix or "/" in self.weights:
@@ -134,6 +167,7 @@ class TorchvisionBackbone(FeatureExtractor):
             "weights": self.weights_id,
             "size": list(self.input_size),
             "normalize": self.normalize,
+            "pool": self.pool if self.pool == "avg" else f"gem:{self.p:g}",
         }
 
     @torch.no_grad()
@@ -142,5 +176,6 @@ class TorchvisionBackbone(FeatureExtractor):
 
     @torch.no_grad()
     def forward(self, crops: torch.Tensor) -> torch.Tensor:
-        v = self.feature_map(crops).mean(dim=(2, 3))
+        fmap = self.feature_map(crops)
+        v = gem(fmap, self.p) if self.pool == "gem" else fmap.mean(dim=(2, 3))
         return F.normalize(v, dim=1) if self.normalize else v

@@ -156,6 +156,59 @@ class GenericAEFeature:
 
 
 @dataclass
+class HOGFeature:
+    """``conf/feature/hog.yaml``."""
+
+    _target_: str
+    size: Size
+    cell: PositiveInt
+    block: PositiveInt
+    bins: PositiveInt
+    signed: bool
+    interpolation: Literal["hard", "linear"]
+    clip: Annotated[float, Min(0, open=True)]
+    grey: bool
+    normalize: bool
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        cells = [s // node["cell"] for s in node["size"]]
+        if min(cells) < node["block"]:
+            raise ConfigError(
+                f"{key}.size: {node['size']} holds {cells} cells of {node['cell']} px, fewer than one "
+                f"block of {node['block']} x {node['block']} cells"
+            )
+
+
+@dataclass
+class ColourHistogram:
+    """``conf/feature/colour_hist.yaml``."""
+
+    _target_: str
+    size: Size
+    space: Literal["hsv", "opponent", "rgb"]
+    bins: Annotated[list[PositiveInt], Len(3, 3)]
+    mode: Literal["joint", "per_channel"]
+    binning: Literal["hard", "soft"]
+    norm: Literal["l1", "l2"]
+
+
+@dataclass
+class TorchvisionFeature:
+    """``conf/feature/torchvision.yaml``; ``arch``, ``layer`` and ``weights`` are checked when it is built."""
+
+    _target_: str
+    arch: str
+    weights: str
+    layer: str
+    size: Size
+    normalize: bool
+    seed: int
+    pool: Literal["gem", "avg"] = "gem"
+    p: Annotated[float, Min(0, open=True)] = 3.0
+
+
+@dataclass
 class NoArguments:
     """A proposal method, fusion rule or pooling of the package: no keys besides ``_target_``."""
 
@@ -187,6 +240,9 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.models.sanity.detector.OracleDetector": OracleMethod,
     "lcdicd_zoo.features.thumbnail.ThumbnailFeature": ThumbnailFeature,
     "lcdicd_zoo.models.generic_ae.feature.GenericAEFeature": GenericAEFeature,
+    "lcdicd_zoo.features.hog.HOGFeature": HOGFeature,
+    "lcdicd_zoo.features.colour_hist.ColourHistogram": ColourHistogram,
+    "lcdicd_zoo.features.torchvision_backbone.TorchvisionBackbone": TorchvisionFeature,
     "lcdicd_zoo.proposals.grid.Grid5Proposals": NoArguments,
     "lcdicd_zoo.proposals.grid.FullImageProposals": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.HarmonicFusion": NoArguments,
