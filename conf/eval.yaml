@@ -10,8 +10,9 @@ defaults:
   - trainer: default         # Lightning Trainer for methods that must be trained first
   - model@generic_ae: generic_ae     # generic_ae.* (conf/model/generic_ae.yaml), the same config `train` fits
   - model@ae_baseline: ae_baseline   # ae_baseline.* (conf/model/ae_baseline.yaml)
+  - model@bow_vocab: bow_vocab       # bow_vocab.* (conf/model/bow_vocab.yaml): feature=bow's vocabulary, the same config `train model=bow_vocab` fits
   - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full)
-  - feature: generic_ae      # feature/ (generic_ae, thumbnail)
+  - feature: generic_ae      # feature/ (generic_ae, thumbnail, hog, colour_hist, bow, torchvision)
   - fusion: harmonic         # fusion/ (harmonic, arithmetic, geometric, min, max, median, rrf, isr, borda, combsum, combmnz)
   - pooling: min             # pooling/ (min, mean, score_weighted, top1)
   - retrieval: lcd           # reference-based baselines: how a query's references are found (retrieval/: lcd, global)

@@ -8,6 +8,7 @@ defaults:
   - data: synthetic          # the benchmark the model was trained on; its images are the parity samples
   - trainer: default         # Lightning Trainer, when the model must be trained first
   - model@generic_ae: generic_ae   # generic_ae.* (the generic AE, also what feature=generic_ae uses)
+  - model@bow_vocab: bow_vocab     # bow_vocab.* (feature=bow's vocabulary; feature=bow itself is refused: OpenCV keypoints)
   - model: generic_ae        # which model/ option to export (its settings land under <name>.*)
   - proposal: grid5          # the boxes of the feature graphs' parity samples
   - feature: null            # set (feature=<name>) to export that feature extractor instead of the model

@@ -7,6 +7,7 @@ defaults:
   - trainer: default         # Lightning Trainer for models that must be trained first
   - model@generic_ae: generic_ae     # generic_ae.*, as in eval and train (same cache entries)
   - model@ae_baseline: ae_baseline   # ae_baseline.*
+  - model@bow_vocab: bow_vocab       # bow_vocab.* (feature=bow's vocabulary)
   - proposal: grid5          # LCD-ICD's components, as in eval
   - feature: generic_ae
   - fusion: harmonic

@@ -106,6 +106,9 @@ def _graphs(
     if cfg.get("feature") is not None:
         choice = HydraConfig.get().runtime.choices.get("feature") if HydraConfig.initialized() else None
         extractor = _build(cfg.feature, "feature")
+        refusal = getattr(extractor, "export_refusal", None)  # e.g. feature=bow: OpenCV keypoints
+        if refusal:
+            raise UserError(refusal)
         extractor.prepare(bench, context)
         extractor.eval()
         label = choice or type(extractor).__name__

@@ -75,6 +75,7 @@ class EvalConfig(Common):
     trainer: Trainer
     generic_ae: Component
     ae_baseline: Component
+    bow_vocab: Component  # feature=bow's vocabulary (conf/model/bow_vocab.yaml)
     proposal: Component
     feature: Component
     fusion: Component
@@ -214,6 +215,7 @@ class ExportConfig(Common):
     data: Data
     trainer: Trainer
     generic_ae: Component
+    bow_vocab: Component  # feature=bow's vocabulary (export refuses feature=bow itself)
     proposal: Component
     export: ExportKeys
     feature: Component | None = None  # feature=<name>: export that extractor instead of the model

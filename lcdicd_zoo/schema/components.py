@@ -102,6 +102,41 @@ class AEBaselineModel:
 
 
 @dataclass
+class BowDetector:
+    """``bow_vocab.detector``: OpenCV ORB / SIFT settings."""
+
+    kind: Literal["orb", "sift"]
+    n_features: PositiveInt
+    fast_threshold: PositiveInt
+    edge_threshold: NonNegativeInt
+    patch_size: Annotated[int, Min(2)]
+    n_levels: PositiveInt
+    scale_factor: Annotated[float, Min(1, open=True)]
+    contrast_threshold: Annotated[float, Min(0)]
+
+
+@dataclass
+class BowVocabModel:
+    """``conf/model/bow_vocab.yaml``."""
+
+    _target_: str
+    name: str
+    size: Size
+    words: Annotated[int, Min(2)]
+    detector: BowDetector
+    max_descriptors: PositiveInt
+    max_iter: PositiveInt
+    checkpoint: Checkpoint = None
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        if node["max_descriptors"] < node["words"]:
+            raise ConfigError(
+                f"{key}.max_descriptors: {node['max_descriptors']} is fewer than words={node['words']}"
+            )
+
+
+@dataclass
 class LCDICDMethod:
     """``conf/method/lcdicd.yaml``; its components are checked by their own ``_target_``."""
 
@@ -209,6 +244,14 @@ class TorchvisionFeature:
 
 
 @dataclass
+class BowFeature:
+    """``conf/feature/bow.yaml``; its vocabulary is ``bow_vocab.*`` (checked as a model)."""
+
+    _target_: str
+    vocabulary: BowVocabModel
+
+
+@dataclass
 class NoArguments:
     """A proposal method, fusion rule or pooling of the package: no keys besides ``_target_``."""
 
@@ -240,6 +283,8 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.models.sanity.detector.OracleDetector": OracleMethod,
     "lcdicd_zoo.features.thumbnail.ThumbnailFeature": ThumbnailFeature,
     "lcdicd_zoo.models.generic_ae.feature.GenericAEFeature": GenericAEFeature,
+    "lcdicd_zoo.models.bow.trainable.BowVocabTrainable": BowVocabModel,
+    "lcdicd_zoo.models.bow.feature.BowFeature": BowFeature,
     "lcdicd_zoo.features.hog.HOGFeature": HOGFeature,
     "lcdicd_zoo.features.colour_hist.ColourHistogram": ColourHistogram,
     "lcdicd_zoo.features.torchvision_backbone.TorchvisionBackbone": TorchvisionFeature,
