@@ -74,6 +74,9 @@ RUN = ["data=synthetic_tiny", "trainer.enable_progress_bar=false", "export.n_sam
         ("model=generic_ae", ["generic_ae_feature.onnx"]),
         ("model=ae_baseline", ["ae_baseline_all_00.onnx", "ae_baseline_all_01.onnx"]),
         ("feature=thumbnail", ["feature_thumbnail.onnx"]),
+        ("feature=hog", ["feature_hog.onnx"]),
+        ("feature=colour_hist", ["feature_colour_hist.onnx"]),
+        ("feature=torchvision", ["feature_torchvision.onnx"]),
     ],
 )
 def test_export_command_writes_checked_graphs(
@@ -87,7 +90,14 @@ def test_export_command_writes_checked_graphs(
 
     monkeypatch.setenv("LCDICD_ZOO_CACHE", str(tmp_path / "cache"))
     out = tmp_path / "onnx"
-    extra = BASELINE if choice == "model=ae_baseline" else []
+    extra = {
+        "model=ae_baseline": BASELINE,
+        "feature=torchvision": [
+            "feature.weights=random",
+            "feature.layer=last",
+            "feature.size=[64,64]",
+        ],  # GeM
+    }.get(choice, [])
     cfg = compose("export", [*RUN, choice, *extra, f"out={out}", f"output_dir={tmp_path / 'run'}"],
                   return_hydra_config=True)  # fmt: skip
     HydraConfig().set_config(cfg)

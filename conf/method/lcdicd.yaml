@@ -1,5 +1,5 @@
 # The paper's method: LCD (NBNN over bags of OPR features) reused as ICD (per-part ranks, fused, pooled).
-# Components are config groups: index=dense|exact|faiss_* proposal=grid5|full feature=generic_ae|thumbnail fusion=harmonic|arithmetic|... pooling=min|mean|score_weighted|top1
+# Components are config groups: index=dense|exact|faiss_* proposal=grid5|full feature=generic_ae|thumbnail|hog|colour_hist|bow|torchvision fusion=harmonic|arithmetic|... pooling=min|mean|score_weighted|top1
 _target_: lcdicd_zoo.models.lcdicd.detector.LCDICDDetector
 proposal: ${proposal}        # OPRs of an image (conf/proposal/)
 feature: ${feature}          # crops -> vectors (conf/feature/)
