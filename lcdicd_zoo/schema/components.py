@@ -116,6 +116,41 @@ class AEBaselineModel:
 
 
 @dataclass
+class BowDetector:
+    """``bow_vocab.detector``: OpenCV ORB / SIFT settings."""
+
+    kind: Literal["orb", "sift"]
+    n_features: PositiveInt
+    fast_threshold: PositiveInt
+    edge_threshold: NonNegativeInt
+    patch_size: Annotated[int, Min(2)]
+    n_levels: PositiveInt
+    scale_factor: Annotated[float, Min(1, open=True)]
+    contrast_threshold: Annotated[float, Min(0)]
+
+
+@dataclass
+class BowVocabModel:
+    """``conf/model/bow_vocab.yaml``."""
+
+    _target_: str
+    name: str
+    size: Size
+    words: Annotated[int, Min(2)]
+    detector: BowDetector
+    max_descriptors: PositiveInt
+    max_iter: PositiveInt
+    checkpoint: Checkpoint = None
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        if node["max_descriptors"] < node["words"]:
+            raise ConfigError(
+                f"{key}.max_descriptors: {node['max_descriptors']} is fewer than words={node['words']}"
+            )
+
+
+@dataclass
 class LCDICDMethod:
     """``conf/method/lcdicd.yaml``; its components are checked by their own ``_target_``."""
 
@@ -168,6 +203,67 @@ class GenericAEFeature:
     model: Any
     normalize: bool
     map_layers: Annotated[list[PositiveInt], Len(1)] = (2,)  # feature_map: encoder stages of the dense map
+
+
+@dataclass
+class HOGFeature:
+    """``conf/feature/hog.yaml``."""
+
+    _target_: str
+    size: Size
+    cell: PositiveInt
+    block: PositiveInt
+    bins: PositiveInt
+    signed: bool
+    interpolation: Literal["hard", "linear"]
+    clip: Annotated[float, Min(0, open=True)]
+    grey: bool
+    normalize: bool
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        cells = [s // node["cell"] for s in node["size"]]
+        if min(cells) < node["block"]:
+            raise ConfigError(
+                f"{key}.size: {node['size']} holds {cells} cells of {node['cell']} px, fewer than one "
+                f"block of {node['block']} x {node['block']} cells"
+            )
+
+
+@dataclass
+class ColourHistogram:
+    """``conf/feature/colour_hist.yaml``."""
+
+    _target_: str
+    size: Size
+    space: Literal["hsv", "opponent", "rgb"]
+    bins: Annotated[list[PositiveInt], Len(3, 3)]
+    mode: Literal["joint", "per_channel"]
+    binning: Literal["hard", "soft"]
+    norm: Literal["l1", "l2"]
+
+
+@dataclass
+class TorchvisionFeature:
+    """``conf/feature/torchvision.yaml``; ``arch``, ``layer`` and ``weights`` are checked when it is built."""
+
+    _target_: str
+    arch: str
+    weights: str
+    layer: str
+    size: Size
+    normalize: bool
+    seed: int
+    pool: Literal["gem", "avg"] = "gem"
+    p: Annotated[float, Min(0, open=True)] = 3.0
+
+
+@dataclass
+class BowFeature:
+    """``conf/feature/bow.yaml``; its vocabulary is ``bow_vocab.*`` (checked as a model)."""
+
+    _target_: str
+    vocabulary: BowVocabModel
 
 
 @dataclass
@@ -234,6 +330,11 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.models.sanity.detector.OracleDetector": OracleMethod,
     "lcdicd_zoo.features.thumbnail.ThumbnailFeature": ThumbnailFeature,
     "lcdicd_zoo.models.generic_ae.feature.GenericAEFeature": GenericAEFeature,
+    "lcdicd_zoo.models.bow.trainable.BowVocabTrainable": BowVocabModel,
+    "lcdicd_zoo.models.bow.feature.BowFeature": BowFeature,
+    "lcdicd_zoo.features.hog.HOGFeature": HOGFeature,
+    "lcdicd_zoo.features.colour_hist.ColourHistogram": ColourHistogram,
+    "lcdicd_zoo.features.torchvision_backbone.TorchvisionBackbone": TorchvisionFeature,
     "lcdicd_zoo.proposals.grid.Grid5Proposals": NoArguments,
     "lcdicd_zoo.proposals.grid.FullImageProposals": NoArguments,
     "lcdicd_zoo.proposals.dense.DenseProposals": DenseProposals,
