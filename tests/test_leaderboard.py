@@ -24,6 +24,8 @@ def test_leaderboard_runs_cards_together_in_both_settings(tmp_path: Path) -> Non
     root = tmp_path / "baselines"
     shutil.copytree(ROOT / "baselines", root)
     before = (root / "README.md").read_text()
+    png = root / "leaderboard.png"
+    figure = png.read_bytes() if png.exists() else None
     out = tmp_path / "out"
     r = subprocess.run(
         [sys.executable, "-m", "lcdicd_zoo", "leaderboard", f"leaderboard.root={root}",
@@ -34,7 +36,8 @@ def test_leaderboard_runs_cards_together_in_both_settings(tmp_path: Path) -> Non
         capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert r.returncode == 0, r.stderr[-3000:]
-    assert (root / "README.md").read_text() == before and not (root / "leaderboard.png").exists()
+    assert (root / "README.md").read_text() == before
+    assert (png.read_bytes() if png.exists() else None) == figure  # the index's figure left alone too
     oracle = "oracle/metafile.yml"
     assert (root / oracle).read_bytes() == (ROOT / "baselines" / oracle).read_bytes()  # cards untouched too
     runs = {s: json.loads((out / s / "metrics.json").read_text()) for s in ("simultaneous", "gt_viewpoint")}
