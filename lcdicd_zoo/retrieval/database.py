@@ -61,6 +61,13 @@ class FeatureDatabase:
             return torch.full((self.num_images,), self.num_parts, dtype=torch.long, device=self.ids.device)
         return self.valid.sum(dim=1)
 
+    @property
+    def mask(self) -> Tensor:
+        """(M, n) bool: which slots are real parts (``valid``, or all true when there is none)."""
+        if self.valid is None:
+            return torch.ones(self.feats.shape[:2], dtype=torch.bool, device=self.feats.device)
+        return self.valid
+
     def parts(self, row: int) -> Tensor:
         """(n_m, D) real part features of database row ``row``."""
         return self.feats[row] if self.valid is None else self.feats[row][self.valid[row]]

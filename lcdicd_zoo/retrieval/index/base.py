@@ -94,8 +94,7 @@ class MapIndex(ABC):
             if n_new < n or (valid is not None and self._valid is None):
                 self._valid = self._valid_or_all(n, self._feats.shape[0])
                 feats = torch.nn.functional.pad(feats, (0, 0, 0, n - n_new))
-                real = torch.ones_like(database.feats[:, :, 0], dtype=torch.bool) if valid is None else valid
-                valid = torch.nn.functional.pad(real, (0, n - n_new), value=False)
+                valid = torch.nn.functional.pad(database.mask, (0, n - n_new), value=False)
             need = self._size + database.num_images
             if need > self._ids.shape[0]:  # grow the buffers geometrically
                 cap = max(need, 2 * self._ids.shape[0])
@@ -110,7 +109,7 @@ class MapIndex(ABC):
             self._ids[self._size : need] = database.ids.to(self._ids.device)
             self._feats[self._size : need] = feats.to(self._feats.device)
             if self._valid is not None:
-                new_valid = torch.ones(database.num_images, n, dtype=torch.bool) if valid is None else valid
+                new_valid = database.mask if valid is None else valid  # None: no padding, n_new == n
                 self._valid[self._size : need] = new_valid.to(self._valid.device)
             self._size, self._view = need, None  # the next view checks the ids are unique
         self._added(database)

@@ -24,7 +24,7 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.retrieval.database import FeatureDatabase
-from lcdicd_zoo.retrieval.index.base import Found, MapIndex, NBNNWeights
+from lcdicd_zoo.retrieval.index.base import Found, MapIndex, NBNNWeights, allowed_rows
 from lcdicd_zoo.retrieval.nbnn import nbnn_scores, top_hypotheses
 
 KINDS = ("flat", "ivf", "ivfpq", "hnsw")
@@ -96,8 +96,7 @@ class FaissIndex(MapIndex):
         self._set_threads()
         # only real parts go in (a ragged map's padded slots do not); faiss label l is entry
         # (map row _entry_row[l], part slot _entry_slot[l])
-        valid = database.valid
-        valid = torch.ones(database.feats.shape[:2], dtype=torch.bool) if valid is None else valid.cpu()
+        valid = database.mask.cpu()
         rows = torch.arange(self.num_images - database.num_images, self.num_images)[:, None]
         slots = torch.arange(database.num_parts)[None]
         self._entry_row = torch.cat([self._entry_row, rows.expand_as(valid)[valid]])
@@ -152,10 +151,7 @@ class FaissIndex(MapIndex):
             raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")
         self._set_threads()
         self.ensure_trained()
-        rows_ok = None
-        if allowed_ids is not None:
-            rows_ok = torch.zeros(db.num_images, dtype=torch.bool)
-            rows_ok[db.rows_of(allowed_ids.to(db.ids.device)).cpu()] = True
+        rows_ok = None if allowed_ids is None else allowed_rows(db, allowed_ids.to(db.ids.device)).cpu()
         entries_ok = None if rows_ok is None else rows_ok[self._entry_row]
         q = np.ascontiguousarray(query_feats.detach().cpu().numpy(), dtype=np.float32)
         dist, labels = self.index.search(q, self.depth, params=self._params(entries_ok))
