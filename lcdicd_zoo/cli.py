@@ -218,12 +218,23 @@ def convert_overrides(rest: Sequence[str]) -> list[str]:
 
 
 def run_command(name: str, overrides: Sequence[str]) -> None:
+    command = COMMANDS[name]
+    before = os.environ.get(COMMAND_ENV)
+    os.environ[COMMAND_ENV] = name  # for DDP workers Lightning starts during the run
+    try:
+        _run(name, command, overrides)
+    finally:  # an in-process caller (the Python API, tests) gets its environment back
+        if before is None:
+            os.environ.pop(COMMAND_ENV, None)
+        else:
+            os.environ[COMMAND_ENV] = before
+
+
+def _run(name: str, command: Command, overrides: Sequence[str]) -> None:
     import hydra
 
     from lcdicd_zoo.commands.preflight import preflight
 
-    command = COMMANDS[name]
-    os.environ[COMMAND_ENV] = name
     try:
         preflight(name, command.config_name, config_dir(), overrides)
     except UserError as exc:

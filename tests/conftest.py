@@ -3,25 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from lcdicd_zoo.cli import COMMAND_ENV
 from lcdicd_zoo.data.format_v1 import write_image
-
-
-@pytest.fixture(autouse=True)
-def _no_command_in_the_environment() -> Iterator[None]:
-    """``cli.run_command`` names the command in the environment for DDP workers; a test that runs the
-    CLI in-process must not hand it to the subprocesses of later tests (``python -m lcdicd_zoo``
-    with no command would then run that one)."""
-    os.environ.pop(COMMAND_ENV, None)
-    yield
-    os.environ.pop(COMMAND_ENV, None)
 
 
 def write_small_benchmark(root: Path, seed: int = 0) -> dict:

@@ -129,3 +129,14 @@ def test_benchmark_tiny_synthetic(tmp_path: Path, multirun: bool) -> None:
     assert (tmp_path / "a" / "summary.md").read_text().split("\n")[4:] == (
         tmp_path / "b" / "summary.md"
     ).read_text().split("\n")[4:]
+
+
+def test_an_in_process_run_leaves_no_command_in_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``run_command`` names the command in the environment for DDP workers during the run only: a
+    later ``python -m lcdicd_zoo`` (no command) of the same process's children must print usage."""
+    from lcdicd_zoo.cli import COMMAND_ENV, main
+
+    monkeypatch.delenv(COMMAND_ENV, raising=False)
+    with pytest.raises(SystemExit):
+        main(["eval", "eval.db_size=abc"])  # refused before any work
+    assert COMMAND_ENV not in os.environ
