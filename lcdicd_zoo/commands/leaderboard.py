@@ -27,9 +27,14 @@ from lcdicd_zoo.zoo import Card, load_cards, update_card
 from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, write_index
 
 
+def _key(override: str) -> str:
+    """The config key an override sets (``+a.b=1`` -> ``a.b``)."""
+    return override.lstrip("+~").split("=")[0]
+
+
 def _own(override: str) -> bool:
     """Whether an override is the leaderboard's own (not handed to the cards' compositions)."""
-    key = override.lstrip("+~").split("=")[0]
+    key = _key(override)
     return key in ("methods", "output_dir") or key.startswith(("leaderboard.", "hydra.", "hydra/"))
 
 
@@ -72,7 +77,7 @@ def should_write(flag: bool | None, cfg: DictConfig, cards: list[Card]) -> bool:
 
 def leaderboard_command(overrides: list[str]) -> str:
     """The command that reproduces the runs (overrides that change no number, e.g. ``cache_dir``, dropped)."""
-    kept = [o for o in overrides if o.lstrip("+~").split("=")[0] not in ("cache_dir", "eval.progress")]
+    kept = [o for o in overrides if _key(o) not in ("cache_dir", "eval.progress")]
     return " ".join(["python", "-m", "lcdicd_zoo", "leaderboard", *kept])
 
 
