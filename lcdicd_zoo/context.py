@@ -23,3 +23,6 @@ class RunContext:
     trainer: dict[str, Any] = field(default_factory=dict)
     cache_dir: str | None = None
     on_mismatch: str = "rebuild"  # a damaged cache entry: rebuild it, or refuse (``cache_on_mismatch``)
+    #: filled while preparing: each trained model used (cached or trained now) -> the seconds its fit
+    #: took when it was trained (its manifest's ``fit_seconds``; None when the entry does not record it)
+    trained: dict[str, float | None] = field(default_factory=dict)

@@ -1,12 +1,17 @@
 # @package _global_
-# Ablation of LCD-ICD: proposal {grid5, full} x fusion {11 rules, conf/fusion/} x pooling {4, conf/pooling/}
-# x feature {generic_ae, thumbnail} — 176 jobs on the same benchmark, databases and protocol. At the end
-# the ComparisonCallback writes ablation.md / ablation.csv into the sweep folder (rows configurations;
-# columns top-X at both thresholds, LCD recall@1, ms per query).
-#   python -m lcdicd_zoo eval +experiment=ablation
-# The generic AE is trained once (cached) and the map features once per (feature, proposal).
+# Designed ablation of LCD-ICD, stage 1: one factor at a time from the paper's configuration
+# (proposal=grid5, feature=generic_ae, fusion=harmonic, pooling=min). Each arm (conf/ablation_arm/)
+# changes exactly one axis to one of its options; `paper` changes none. At the end the
+# ComparisonCallback writes ablation.md / ablation.csv into the sweep folder (one row per arm: top-X
+# at both thresholds, LCD R@1 / R@5, pixel AUROC, ms per query, training minutes).
+#   python -m lcdicd_zoo eval +experiment=ablation data.generator.seed=1   # choose on another world
+#   python -m lcdicd_zoo eval +experiment=ablation                          # report on the default one
+# Stage 2 (+experiment=ablation_best) crosses the best two options per axis, chosen on seed 1 with
+#   <seed-1 stage-1 sweep folder>/ablation_best.txt (written at the end of stage 1)
+# Trained components (generic AE, bow vocabulary) are trained once per benchmark and cached.
 defaults:
   - override /data: synthetic
+  - override /index: exact   # bit-identical to index=dense (README, "Index backends"), faster with many parts
 
 methods: [lcdicd]
 
@@ -14,13 +19,11 @@ hydra:
   mode: MULTIRUN
   sweeper:
     params:
-      proposal: grid5,full
-      fusion: harmonic,arithmetic,geometric,min,max,median,rrf,isr,borda,combsum,combmnz
-      pooling: min,mean,score_weighted,top1
-      feature: generic_ae,thumbnail
+      +ablation_arm: glob(*)   # every file in conf/ablation_arm/
   sweep:
-    subdir: ${hydra.job.num}  # one folder per configuration (its config is in metrics.json)
+    subdir: ${hydra.job.num}  # one folder per arm (its config is in metrics.json)
   callbacks:
     comparison:
       _target_: lcdicd_zoo.evaluation.sweeps.ComparisonCallback
       method: lcdicd
+      best: 2    # write ablation_best.txt: the best two options per axis (the stage-2 choice)

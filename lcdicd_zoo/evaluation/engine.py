@@ -259,6 +259,8 @@ def evaluate_method(
         "protocol_s": protocol_s,
         **{f"stage_ms_per_query/{k}": 1000.0 * v / n for k, v in sorted(stages.items())},
         **latency_percentiles(latencies),
+        # what training each model it used cost when that model was trained (cached or not)
+        **{f"training_s/{k}": v for k, v in sorted(context.trained.items()) if v is not None},
     }
     log.info(
         "%s: prepare %.2f s, predict %.1f ms/query, protocol %.2f s",

@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import shutil
 import tempfile
+import time
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -21,7 +22,7 @@ from lightning.pytorch.utilities import rank_zero_only
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import UserError
-from lcdicd_zoo.store import obtain, verify_entry
+from lcdicd_zoo.store import obtain, read_manifest, verify_entry
 from lcdicd_zoo.training.cache import CacheEntry, benchmark_fingerprint, cache_root, check_given, config_key
 
 log = logging.getLogger(__name__)
@@ -72,7 +73,9 @@ def _obtain(model: Trainable, bench: Benchmark, context: RunContext, run_dir: Pa
     is_zero = rank_zero_only.rank == 0  # under DDP every rank fits; only rank 0 locks and publishes
 
     def build(out: Path) -> dict[str, Any] | None:
+        t0 = time.perf_counter()
         manifest = model.fit(bench, context, out, run_dir, entry.partial)
+        elapsed = time.perf_counter() - t0
         if is_zero and entry.partial.exists():  # a finished fit: its checkpoints go to its run folder
             if manifest is not None and not (run_dir / "checkpoints").exists():
                 run_dir.mkdir(parents=True, exist_ok=True)
@@ -80,7 +83,8 @@ def _obtain(model: Trainable, bench: Benchmark, context: RunContext, run_dir: Pa
             shutil.rmtree(entry.partial, ignore_errors=True)
         if manifest is None:  # a DDP rank other than 0
             return None
-        return {"model": model.name, **manifest, "run_dir": str(run_dir)}
+        # a model that does not time its own fit gets the whole call's seconds
+        return {"model": model.name, "fit_seconds": elapsed, **manifest, "run_dir": str(run_dir)}
 
     return obtain(
         entry.folder,
@@ -116,7 +120,7 @@ def find_or_fit(model: Trainable, bench: Benchmark, context: RunContext) -> Path
     if model.checkpoint:
         folder = Path(model.checkpoint).expanduser()
         check_given(folder, f"{model.name}.checkpoint")
-        return folder
+        return _record_fit(context, model.name, folder)
     entry = cache_entry(model, bench, context)
 
     def may_build(damaged: str | None) -> None:
@@ -139,4 +143,11 @@ def find_or_fit(model: Trainable, bench: Benchmark, context: RunContext) -> Path
         raise UserError(
             f"{model.name}: trainer.fast_dev_run=true trains no usable model; eval needs a real one"
         )
+    return _record_fit(context, model.name, folder)
+
+
+def _record_fit(context: RunContext, name: str, folder: Path) -> Path:
+    """Note in ``context.trained`` what training ``name`` cost when it was trained (eval reports it)."""
+    seconds = (read_manifest(folder) or {}).get("fit_seconds")
+    context.trained[name] = None if seconds is None else float(seconds)
     return folder
