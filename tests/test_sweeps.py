@@ -130,3 +130,5 @@ def test_every_arm_changes_at_most_one_axis_of_the_paper_config():
     for g in PAPER:
         options = {p.stem for p in (Path(config_dir()) / g).glob("*.yaml")} - {PAPER[g]}
         assert seen[g] == options, (g, options - seen[g])
+    swept = compose("eval", ["+experiment=ablation"], return_hydra_config=True)
+    assert sorted(str(swept.hydra.sweeper.params["+ablation_arm"]).split(",")) == arms
