@@ -14,6 +14,7 @@ from torch.utils.data import DataLoader
 import lcdicd_zoo.training.trainer as trainer_module
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.models.ae_baseline.trainable import AEBaselineTrainable, TensorImages
 from lcdicd_zoo.training import cache_entry, fit, fit_and_publish
 from lcdicd_zoo.training.budget import Budget, ConvergenceStop, Plateau
@@ -24,6 +25,15 @@ SMALL = [
     "ae_baseline.module.net.input_size=[32,32]",
     "ae_baseline.batch_size=4",
     "ae_baseline.kmeans.n_init=1",
+]
+
+
+#: the generic AE with the cluster AEs' network (what init=generic_ae needs)
+GENERIC = [
+    "generic_ae.module.net.channels=[8,8]",
+    "generic_ae.module.net.input_size=[32,32]",
+    "generic_ae.batch_size=4",
+    "generic_ae.max_epochs=1",
 ]
 
 
@@ -142,9 +152,11 @@ def test_budget_and_init_are_part_of_the_key(tiny_benchmark, tmp_path: Path) -> 
             ("ae_baseline.budget.kind=converge", "ae_baseline.budget.patience=5"),
             ("ae_baseline.init=shared",),
             ("ae_baseline.init=shared", "ae_baseline.shared_budget.epochs=3"),
+            ("ae_baseline.init=generic_ae", *GENERIC),
+            ("ae_baseline.init=generic_ae", *GENERIC, "generic_ae.max_epochs=2"),
         ]
     }
-    assert len(folders) == 8
+    assert len(folders) == 10
     # keys a kind does not read leave its key alone (epochs ignores steps; steps ignores patience)
     assert (
         cache_entry(model("ae_baseline.budget.steps=10"), tiny_benchmark, ctx).folder
@@ -195,6 +207,43 @@ def test_shared_init_starts_every_cluster_from_the_shared_weights(
     )
     b = weights(again)
     assert trained.keys() == b.keys() and all(same(trained[f], b[f]) for f in trained)
+
+
+def test_generic_ae_init_starts_every_cluster_from_the_generic_ae(
+    tiny_benchmark, tmp_path, monkeypatch
+) -> None:
+    """init=generic_ae: the generic AE (train role) is found or fit once, and both cluster AEs start from
+    exactly its network weights; its cache key is part of the baseline's."""
+    starts: list[dict[str, torch.Tensor]] = []
+
+    class Capture(L.Callback):
+        def on_train_start(self, trainer, pl_module) -> None:
+            starts.append({k: v.detach().clone() for k, v in pl_module.net.state_dict().items()})
+
+    build = trainer_module.build_trainer
+
+    def with_capture(*args, **kwargs):
+        t = build(*args, **kwargs)
+        t.callbacks.insert(0, Capture())
+        return t
+
+    monkeypatch.setattr(trainer_module, "build_trainer", with_capture)
+    ctx = context(tmp_path / "c")
+    m = model("ae_baseline.k=2", "ae_baseline.init=generic_ae", *GENERIC,
+              "ae_baseline.budget.kind=steps", "ae_baseline.budget.steps=2")  # fmt: skip
+    folder = fit_and_publish(m, tiny_benchmark, ctx, tmp_path / "r")
+    generic = m.start_model()
+    generic_folder = cache_entry(generic, tiny_benchmark, ctx).folder
+    start = generic.load(generic_folder).state_dict()
+    assert len(starts) == 3  # the generic AE's own fit, then two clusters
+    assert all(same(s, start) for s in starts[1:])
+    assert read_manifest(folder)["key"]["start_model"] == generic_folder.name
+
+
+def test_generic_ae_init_refuses_another_network(tiny_benchmark, tmp_path: Path) -> None:
+    m = model("ae_baseline.init=generic_ae")  # SMALL cluster AEs, the default (large) generic AE
+    with pytest.raises(ConfigError, match=r"ae_baseline.init=generic_ae needs the cluster AE's network"):
+        cache_entry(m, tiny_benchmark, context(tmp_path / "c"))
 
 
 def test_steps_and_converge_are_deterministic(tiny_benchmark, tmp_path: Path) -> None:

@@ -37,7 +37,7 @@ budget:                        # each cluster AE's training budget (lcdicd_zoo.t
   patience: 3                  # kind=converge: windows in a row without improvement before it stops
   window: 10                   # kind=converge: optimiser steps per window (their mean training loss is compared)
   min_delta: 0.01              # kind=converge: a window improves on the best when its mean loss is below (1 - min_delta) x the best
-init: scratch                  # scratch: every cluster AE starts from a fresh seeded network (the paper); shared: from one AE fit on every map reference (a deviation from the paper), then fine-tunes on its cluster with `budget`
+init: scratch                  # scratch: every cluster AE starts from a fresh seeded network (the paper); shared: from one AE fit on every map reference; generic_ae: from the generic AE (train role; LCD-ICD's own, so free when both run; needs the same module.net); both then fine-tune on the cluster with `budget` (deviations from the paper)
 shared_budget:                 # init=shared: the shared AE's budget (same keys as budget; its own cache entry, shared by every k and variant)
   kind: epochs                 # epochs 12 over all 440 map references: the same AE as generic k=1 (336 steps)
   epochs: 12                   # kind=epochs: passes over every map reference

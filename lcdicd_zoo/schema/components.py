@@ -107,7 +107,7 @@ class AEBaselineModel:
     module: AEModule
     budget: TrainingBudget
     batch_size: PositiveInt
-    init: Literal["scratch", "shared"] = "scratch"
+    init: Literal["scratch", "shared", "generic_ae"] = "scratch"
     shared_budget: TrainingBudget | None = None
     generic_ae: Any = None
     num_workers: NonNegativeInt = 0

@@ -70,7 +70,7 @@ class TensorImages(Dataset):
         return {"image": self.images[index]}
 
 
-INITS = ("scratch", "shared")
+INITS = ("scratch", "shared", "generic_ae")
 
 
 class AEBaselineTrainable:
@@ -82,9 +82,11 @@ class AEBaselineTrainable:
     epochs, steps or converge); the LR schedule's ``T_max`` is set from it. ``init=scratch`` (the
     paper) starts each cluster AE from a fresh seeded network; ``init=shared`` from the weights of one AE
     fit on every map reference with ``shared_budget`` (:class:`SharedAETrainable`, its own cache entry,
-    so every k and variant on the same map shares it), a deviation from the paper. The cache key is
-    every setting here but ``num_workers``, ``inner_progress`` and ``checkpoint``, plus the generic AE's
-    own key when it describes the images and the shared AE's key with ``init=shared``.
+    so every k and variant on the same map shares it); ``init=generic_ae`` from the generic AE (fit on
+    the train role, the one LCD-ICD's features come from: no extra fit when both run). Both are
+    deviations from the paper. The cache key is every setting here but ``num_workers``,
+    ``inner_progress`` and ``checkpoint``, plus the generic AE's own key when it describes the images or
+    is the start, and the shared AE's key with ``init=shared``.
     """
 
     def __init__(
@@ -129,11 +131,27 @@ class AEBaselineTrainable:
     def descriptor_model(self) -> GenericAETrainable | None:
         if self.descriptor["kind"] != "generic_ae":
             return None
+        return self.generic_model(f"{self.name}.descriptor.kind=generic_ae")
+
+    def generic_model(self, why: str) -> GenericAETrainable:
+        """The generic AE's trainable (built from ``generic_ae``), for the descriptor or the start."""
         if self.generic_ae_cfg is None:
-            raise ConfigError(
-                f"{self.name}.descriptor.kind=generic_ae needs {self.name}.generic_ae (a model config)"
-            )
+            raise ConfigError(f"{why} needs {self.name}.generic_ae (a model config)")
         return instantiate(self.generic_ae_cfg)
+
+    def start_model(self) -> GenericAETrainable | None:
+        """init=generic_ae: the generic AE every cluster AE starts from; its network must be the cluster
+        AE's (the same ``net`` config), else the weights could not be loaded."""
+        if self.init != "generic_ae":
+            return None
+        model = self.generic_model(f"{self.name}.init=generic_ae")
+        ours, theirs = to_plain(self.module["net"]), to_plain(self.generic_ae_cfg["module"]["net"])
+        if ours != theirs:
+            raise ConfigError(
+                f"{self.name}.init=generic_ae needs the cluster AE's network to be the generic AE's: "
+                f"{self.name}.module.net is {ours}, generic_ae.module.net is {theirs}"
+            )
+        return model
 
     def descriptor_net(self, bench: Benchmark, context: RunContext) -> ConvAutoencoder | None:
         """The generic AE that describes images for k-means (found or trained), or None (thumbnails)."""
@@ -182,17 +200,23 @@ class AEBaselineTrainable:
         return module, trainer, seconds
 
     # ------------------------------------------------------------------ Trainable
+    @staticmethod
+    def model_key(model: GenericAETrainable | None, bench: Benchmark, context: RunContext) -> str | None:
+        """What identifies a generic AE the baseline depends on: None without one, a given checkpoint's
+        file hashes (or its folder, if none recorded), else its own cache key (a change of its config
+        retrains the baseline)."""
+        if model is None:
+            return None
+        if model.checkpoint:
+            folder = Path(model.checkpoint).expanduser()
+            files = check_given(folder, f"{model.name}.checkpoint").get("files")
+            return config_key(files) if files else str(folder)
+        return cache_entry(model, bench, context).key
+
     def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
-        desc = self.descriptor_model()
-        if desc is None:
-            desc_key = None
-        elif desc.checkpoint:  # a given model: the hashes of its files (or its folder, if none recorded)
-            folder = Path(desc.checkpoint).expanduser()
-            files = check_given(folder, f"{desc.name}.checkpoint").get("files")
-            desc_key = config_key(files) if files else str(folder)
-        else:  # the generic AE's own cache key: a change of its config retrains the baseline
-            desc_key = cache_entry(desc, bench, context).key
+        desc_key = self.model_key(self.descriptor_model(), bench, context)
         shared = self.shared_model()
+        start = self.start_model()
         return {
             "k": self.k,
             "variant": self.variant,
@@ -203,17 +227,21 @@ class AEBaselineTrainable:
             "budget": self.budget.key(),
             "init": self.init,
             "shared_model": None if shared is None else cache_entry(shared, bench, context).key,
+            **({"start_model": self.model_key(start, bench, context)} if start is not None else {}),
             "batch_size": self.batch_size,
         }
 
     def shared_start(self, bench: Benchmark, context: RunContext) -> dict[str, torch.Tensor] | None:
-        """The shared AE's weights (found or trained) with init=shared; None with init=scratch."""
-        shared = self.shared_model()
-        if shared is None:
+        """The weights every cluster AE starts from (found or trained): the shared AE's (init=shared),
+        the generic AE's (init=generic_ae); None with init=scratch."""
+        shared, start = self.shared_model(), self.start_model()
+        if shared is None and start is None:
             return None
         if context.trainer.get("fast_dev_run"):  # a smoke test trains no usable shared AE
             log.info("%s: trainer.fast_dev_run: cluster AEs start from scratch", self.name)
             return None
+        if start is not None:
+            return start.load(find_or_fit(start, bench, context)).state_dict()
         return load_network(find_or_fit(shared, bench, context) / WEIGHTS).state_dict()
 
     def fit(
