@@ -51,7 +51,8 @@ def main(overrides: list[str]) -> None:
     mean = lambda v: sum(v) / len(v)  # noqa: E731
     print(f"{n_with} queries with changed objects, {len(obj_gt)} objects; ranks among "
           f"{gt.num_entries} database parts; feature={cfg.feature._target_.rsplit('.', 1)[-1]}")  # fmt: skip
-    print("| setting | largest grid5 box rank (mean) | changed-object box rank (mean) | objects above every grid5 box |")
+    print("| setting | largest grid5 box rank (mean) | changed-object box rank (mean) "
+          "| objects above every grid5 box |")  # fmt: skip
     print("| --- | --- | --- | --- |")
     print(f"| GT reference alone | {mean(grid_gt):.1f} | {mean(obj_gt):.1f} | {100 * mean(above_gt):.1f} % |")
     print(f"| top-{det.n_hypotheses}, min-pooled | {mean(grid_sim):.1f} | {mean(obj_sim):.1f} | "

@@ -159,11 +159,12 @@ def write_card(results: list[dict[str, Any]], folder: Path) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    fmt = argparse.RawDescriptionHelpFormatter
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=fmt)
     parser.add_argument("--options", nargs="+", default=list(OPTIONS), choices=list(OPTIONS))
-    parser.add_argument("--out", type=Path, default=Path("table_a_sweeps"), help="one sweep folder per option")
-    parser.add_argument("--reuse", action="store_true", help="use a finished sweep folder instead of rerunning")
-    parser.add_argument("--card", type=Path, default=Path("baselines/table_a"), help="card folder ('' : none)")
+    parser.add_argument("--out", type=Path, default=Path("table_a_sweeps"), help="a sweep folder per option")
+    parser.add_argument("--reuse", action="store_true", help="use a finished sweep instead of rerunning")
+    parser.add_argument("--card", type=Path, default=Path("baselines/table_a"), help="card folder ('': none)")
     args = parser.parse_args()
     results = []
     for slug in args.options:
