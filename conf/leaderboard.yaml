@@ -2,6 +2,7 @@
 #   python -m lcdicd_zoo leaderboard                                   # the default benchmark, both settings
 #   python -m lcdicd_zoo leaderboard data=folder data.root=/path/to/benchmark
 #   python -m lcdicd_zoo leaderboard leaderboard.cards=[pixel_diff,lcdicd,random] leaderboard.settings=[gt_viewpoint]
+#   python -m lcdicd_zoo leaderboard leaderboard.cards=[ae_baseline] leaderboard.reuse=outputs/<earlier leaderboard run>
 # Every other override (data, eval, feature, retrieval, ...) applies to every card, as on the eval command line.
 defaults:
   - eval                     # the eval config: data, protocol, every method's config
@@ -14,6 +15,7 @@ leaderboard:
   sort_by: [20, 0.5]         # rows sorted by top-X accuracy at (X, theta), best first
   write_index: null          # rewrite <root>/README.md and <root>/leaderboard.png: null = only when the run's data is the cards' own benchmark
   write_cards: null          # rewrite every card's metafile Results (one per setting) and README results from these runs: null = as write_index
+  reuse: null                # a previous leaderboard run's folder: the cards not in `cards` keep their rows from it (same protocol, seed and benchmark, checked), so one card can be rerun alone
 
 eval:
   n_overlays: 2              # fewer overlays: each holds every card's LoC map

@@ -9,6 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from lcdicd_zoo.zoo import load_cards
 from lcdicd_zoo.zoo.leaderboard import INDEX_END, INDEX_START, leaderboard_table, write_index
 
@@ -110,3 +112,34 @@ def test_cards_are_written_from_the_leaderboard_runs(tmp_path: Path) -> None:
     assert model["Metadata"]["Command"] == command and model["Metadata"]["Run time (s)"] == 13.0
     block = (root / "random" / "README.md").read_text().split(RESULTS_START)[1]
     assert "simultaneous setting" in block and "gt_viewpoint setting" in block
+
+
+def _run(methods: dict, setting: str = "simultaneous") -> dict:
+    return {
+        "protocol": {"setting": setting, "db_size": 10},
+        "seed": 0,
+        "benchmark": {"name": "toy", "n_queries": 3, "n_objects": 4, "root": "/a"},
+        "methods": {m: {"value": v} for m, v in methods.items()},
+    }
+
+
+def test_reuse_takes_the_other_cards_rows_from_a_previous_run(tmp_path: Path) -> None:
+    """Rerun `b` alone: `a` and `c` come from the previous run, `b` from this one, in card order."""
+    from lcdicd_zoo.commands.leaderboard import merge_previous
+    from lcdicd_zoo.errors import ConfigError
+
+    prev = tmp_path / "metrics.json"
+    prev.write_text(json.dumps(_run({"a": 1, "b": 2, "c": 3})), encoding="utf-8")
+    merged = merge_previous(_run({"b": 20}), prev, ["a", "b", "c"])
+    assert merged["methods"] == {"a": {"value": 1}, "b": {"value": 20}, "c": {"value": 3}}
+    assert merged["reused"] == {"from": str(prev), "methods": ["a", "c"]}
+    with pytest.raises(ConfigError, match="has no results of"):
+        merge_previous(_run({"b": 20}), prev, ["a", "b", "d"])
+    with pytest.raises(ConfigError, match="its protocol differs"):
+        merge_previous(_run({"b": 20}, setting="gt_viewpoint"), prev, ["a", "b"])
+    other = _run({"b": 20})
+    other["benchmark"]["n_objects"] = 5
+    with pytest.raises(ConfigError, match="its benchmark n_objects differs"):
+        merge_previous(other, prev, ["a", "b"])
+    with pytest.raises(ConfigError, match="does not exist"):
+        merge_previous(_run({"b": 20}), tmp_path / "none.json", ["b"])

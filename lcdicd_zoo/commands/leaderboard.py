@@ -92,12 +92,41 @@ def write_cards(cards: list[Card], runs: list[dict[str, Any]], command: str) -> 
         print(f"{card.name}: {card.folder / 'metafile.yml'} updated")
 
 
+#: what must match for a previous run's rows to stand beside this run's (``leaderboard.reuse``)
+SAME_RUN_KEYS = ("protocol", "seed")
+SAME_BENCHMARK_KEYS = ("name", "n_queries", "n_objects")
+
+
+def merge_previous(run: dict[str, Any], previous: Path, keep: list[str]) -> dict[str, Any]:
+    """``run`` with the methods in ``keep`` that it did not run taken from ``previous`` (a metrics.json
+    of an earlier leaderboard run of the same setting), which must have the same protocol, seed and
+    benchmark; every method of ``keep`` must be in one of them."""
+    if not previous.is_file():
+        raise ConfigError(f"leaderboard.reuse: {previous} does not exist (a leaderboard run folder holds it)")
+    old = json.loads(previous.read_text(encoding="utf-8"))
+    for key in SAME_RUN_KEYS:
+        if old.get(key) != run.get(key):
+            raise ConfigError(f"leaderboard.reuse: {previous}: its {key} differs from this run's")
+    for key in SAME_BENCHMARK_KEYS:
+        if old["benchmark"].get(key) != run["benchmark"].get(key):
+            raise ConfigError(f"leaderboard.reuse: {previous}: its benchmark {key} differs from this run's")
+    missing = [n for n in keep if n not in run["methods"] and n not in old["methods"]]
+    if missing:
+        raise ConfigError(f"leaderboard.reuse: {previous} has no results of {missing}")
+    methods = {n: run["methods"][n] if n in run["methods"] else old["methods"][n] for n in keep}
+    merged = {**run, "methods": methods}
+    merged["reused"] = {"from": str(previous), "methods": [n for n in keep if n not in run["methods"]]}
+    return merged
+
+
 def run(cfg: DictConfig) -> dict[str, Any]:
     lb = cfg.leaderboard
     root = Path(lb.root).expanduser()
     cards = load_cards(root, list(lb.cards) if lb.cards is not None else None)
     if not cards:
         raise ConfigError(f"leaderboard: no cards under {root}")
+    reuse = lb.get("reuse")
+    every = load_cards(root) if reuse else cards  # the table's rows: every card when rows are reused
     settings, sort_by = list(lb.settings), [float(v) for v in lb.sort_by]
     nodes = card_methods(cards, run_overrides())
     out = Path(cfg.output_dir)
@@ -110,7 +139,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             run_cfg.eval.setting = setting
             run_cfg.output_dir = str(out / setting)
         runs[setting] = run_eval(run_cfg)
-    by_name = {c.name: c for c in cards}
+        if reuse:  # the other cards' rows from an earlier run on the same queries
+            names = [c.model["Name"] for c in every]
+            runs[setting] = merge_previous(runs[setting], Path(reuse) / setting / "metrics.json", names)
+    by_name = {c.name: c for c in every}
     tables = [leaderboard_table(runs[s], by_name, sort_by) for s in settings]
     (out / "leaderboard.md").write_text("\n\n".join(t.to_markdown() for t in tables) + "\n", encoding="utf-8")
     csv = "".join(f"# {t.title}\n{t.to_csv()}" for t in tables)
@@ -131,6 +163,13 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             f"{env['cpu_count']} x {env['processor'] or env['machine']}, {env['torch_threads']} threads; "
             f"{seconds:.0f} s."
         )
+        if reuse:
+            rerun = ", ".join(c.name for c in cards)
+            footer += (
+                f" Rerun with `leaderboard.cards=[{rerun}] leaderboard.reuse=<the previous run>`: "
+                f"{rerun} measured in this run ({seconds:.0f} s), every other row from the previous full "
+                "run on the same queries."
+            )
         linked = [leaderboard_table(runs[s], by_name, sort_by, links=True) for s in settings]
         print(f"index: {write_index(root, linked, 'leaderboard.png', footer)}")
     if should_write(cfg.leaderboard.write_cards, cfg, cards):
