@@ -25,16 +25,35 @@ import yaml
 
 from lcdicd_zoo.evaluation.sweeps import load_jobs, table_a
 
-#: slug -> (label, overrides); the first is the paper's (and today's default)
+#: slug -> (label, overrides), every budget / init key explicit (defaults may change)
 OPTIONS: dict[str, tuple[str, list[str]]] = {
-    "epochs_scratch": ("epochs 12 / scratch (the paper)", []),
+    "epochs_scratch": (
+        "epochs 12 / scratch (the paper)",
+        ["ae_baseline.budget.kind=epochs", "ae_baseline.budget.epochs=12", "ae_baseline.init=scratch"],
+    ),
+    "steps24_shared120": (
+        "steps 24 / shared (shared AE: 120 steps over the map)",
+        [
+            "ae_baseline.budget.kind=steps",
+            "ae_baseline.budget.steps=24",
+            "ae_baseline.init=shared",
+            "ae_baseline.shared_budget.kind=steps",
+            "ae_baseline.shared_budget.steps=120",
+        ],
+    ),
     "steps36_scratch": (
         "steps 36 / scratch",
         ["ae_baseline.budget.kind=steps", "ae_baseline.budget.steps=36"],
     ),
     "steps36_shared": (
         "steps 36 / shared (shared AE: 12 epochs over the map)",
-        ["ae_baseline.budget.kind=steps", "ae_baseline.budget.steps=36", "ae_baseline.init=shared"],
+        [
+            "ae_baseline.budget.kind=steps",
+            "ae_baseline.budget.steps=36",
+            "ae_baseline.init=shared",
+            "ae_baseline.shared_budget.kind=epochs",
+            "ae_baseline.shared_budget.epochs=12",
+        ],
     ),
     "converge36_shared": (
         "converge ≤ 36 steps (window 4, patience 2) / shared",
@@ -44,6 +63,8 @@ OPTIONS: dict[str, tuple[str, list[str]]] = {
             "ae_baseline.budget.window=4",
             "ae_baseline.budget.patience=2",
             "ae_baseline.init=shared",
+            "ae_baseline.shared_budget.kind=epochs",
+            "ae_baseline.shared_budget.epochs=12",
         ],
     ),
     "steps36_generic": (

@@ -71,7 +71,15 @@ def test_groups_and_thumbnail(tiny_benchmark) -> None:
 def trained(tiny_benchmark, tmp_path_factory):
     """k=2 generic AEs on the tiny map (small network, 25 epochs), exported to a private cache."""
     cache = tmp_path_factory.mktemp("cache")
-    model, ctx = small_model("ae_baseline.k=2", "ae_baseline.budget.epochs=25"), context(cache)
+    model, ctx = (
+        small_model(
+            "ae_baseline.k=2",
+            "ae_baseline.budget.kind=epochs",
+            "ae_baseline.budget.epochs=25",
+            "ae_baseline.init=scratch",
+        ),
+        context(cache),
+    )
     folder = fit_and_publish(model, tiny_benchmark, ctx, tmp_path_factory.mktemp("run"))
     return model, ctx, folder
 

@@ -21,6 +21,9 @@ from lcdicd_zoo.training.budget import Budget, ConvergenceStop, Plateau
 from lcdicd_zoo.training.cache import read_manifest
 
 SMALL = [
+    "ae_baseline.budget.kind=epochs",  # the paper's budget and init: each test says what it changes
+    "ae_baseline.init=scratch",
+    "ae_baseline.shared_budget.kind=epochs",
     "ae_baseline.module.net.channels=[8,8]",
     "ae_baseline.module.net.input_size=[32,32]",
     "ae_baseline.batch_size=4",

@@ -16,7 +16,8 @@ ARGS = [
     "methods=[lcdicd,ae_baseline,random]", "trainer.enable_progress_bar=false",
     "generic_ae.max_epochs=2", "generic_ae.module.net.channels=[16,8,8]",
     "generic_ae.module.net.input_size=[32,32]",
-    "ae_baseline.k=2", "ae_baseline.budget.epochs=2", "ae_baseline.kmeans.n_init=1",
+    "ae_baseline.k=2", "ae_baseline.kmeans.n_init=1",
+    "ae_baseline.budget.kind=epochs", "ae_baseline.budget.epochs=2", "ae_baseline.init=scratch",
     "ae_baseline.module.net.channels=[16,8,8]", "ae_baseline.module.net.input_size=[32,32]",
 ]  # fmt: skip
 

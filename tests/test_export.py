@@ -63,7 +63,8 @@ GENERIC = [
     "generic_ae.module.net.channels=[8,8]",
     "generic_ae.module.net.input_size=[32,32]",
 ]
-BASELINE = ["ae_baseline.k=2", "ae_baseline.budget.epochs=1", "ae_baseline.kmeans.n_init=1",
+BASELINE = ["ae_baseline.k=2", "ae_baseline.kmeans.n_init=1",
+            "ae_baseline.budget.kind=epochs", "ae_baseline.budget.epochs=1", "ae_baseline.init=scratch",
             "ae_baseline.module.net.channels=[8,8]", "ae_baseline.module.net.input_size=[32,32]"]  # fmt: skip
 RUN = ["data=synthetic_tiny", "trainer.enable_progress_bar=false", "export.n_samples=4", *GENERIC]
 

@@ -25,7 +25,9 @@ FAST = [
     "eval.progress=false",
     "generic_ae.max_epochs=1",
     "ae_baseline.k=2",
+    "ae_baseline.budget.kind=epochs",
     "ae_baseline.budget.epochs=1",
+    "ae_baseline.init=scratch",
     "method.patch_knn.bank_size=256",
     "method.patch_knn.max_candidates=5000",
 ]

@@ -23,13 +23,14 @@ from lcdicd_zoo.training import cache_entry, fit_and_publish
 
 GENERIC = ["generic_ae.module.net.channels=[16,8,8]", "generic_ae.module.net.input_size=[32,32]",
            "generic_ae.batch_size=4", "generic_ae.max_epochs=4"]  # fmt: skip
-BASELINE = ["model=ae_baseline", "ae_baseline.k=2", "ae_baseline.budget.epochs=3", "ae_baseline.batch_size=4",
+BASELINE = ["model=ae_baseline", "ae_baseline.k=2", "ae_baseline.batch_size=4",
+            "ae_baseline.budget.kind=epochs", "ae_baseline.budget.epochs=3", "ae_baseline.init=scratch",
             "ae_baseline.module.net.channels=[16,8,8]", "ae_baseline.module.net.input_size=[32,32]",
             "ae_baseline.kmeans.n_init=1"]  # fmt: skip
 #: a budget in optimiser steps with the shared init and the converge rule's state in the checkpoint
 STEPS = [*BASELINE, "ae_baseline.budget.kind=converge", "ae_baseline.budget.steps=9",
          "ae_baseline.budget.window=2", "ae_baseline.budget.patience=2", "ae_baseline.init=shared",
-         "ae_baseline.shared_budget.epochs=1"]  # fmt: skip
+         "ae_baseline.shared_budget.kind=epochs", "ae_baseline.shared_budget.epochs=1"]  # fmt: skip
 
 
 class Killed(RuntimeError):

@@ -14,7 +14,8 @@ def test_table_a_sweep_on_tiny(tmp_path: Path) -> None:
     sweep = tmp_path / "sweep"
     r = subprocess.run(
         [sys.executable, "-m", "lcdicd_zoo", "eval", "+experiment=paper_table_a", "data=synthetic_tiny",
-         "eval.db_size=all", "ae_baseline.budget.epochs=1", "ae_baseline.module.net.input_size=[32,32]",
+         "eval.db_size=all", "ae_baseline.module.net.input_size=[32,32]",
+         "ae_baseline.budget.kind=epochs", "ae_baseline.budget.epochs=1", "ae_baseline.init=scratch",
          "ae_baseline.kmeans.n_init=2", "eval.progress=false", "eval.n_overlays=0",
          "eval.pixel_metrics=false", f"hydra.sweep.dir={sweep}"],
         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900,

@@ -30,18 +30,18 @@ module:                        # each cluster's LightningModule (the generic AE'
     _target_: torch.optim.lr_scheduler.CosineAnnealingLR
     _partial_: true
     T_max: null                # set from the budget: its epochs (kind=epochs, stepped per epoch) or steps (stepped per step)
-budget:                        # each cluster AE's training budget (lcdicd_zoo.training.budget)
-  kind: epochs                 # epochs: `epochs` passes over its cluster (the paper's; a 44-image cluster gets 36 steps, k=1's 440 images 336); steps: exactly `steps` optimiser steps per cluster AE whatever its size; converge: until the training loss settles, at most `steps`
-  epochs: 12                   # kind=epochs: passes over the cluster
-  steps: 300                   # kind=steps: optimiser steps per cluster AE; kind=converge: the cap
+budget:                        # each cluster AE's training budget (lcdicd_zoo.training.budget); the defaults were picked on data.generator.seed=1 within the main job's 5 minutes (README, "Table A")
+  kind: steps                  # epochs: `epochs` passes over the cluster (the paper's; a 44-image cluster gets 36 steps at 12 epochs, k=1's 440 images 336); steps: exactly `steps` optimiser steps per cluster AE whatever its size; converge: until the training loss settles, at most `steps`
+  epochs: 12                   # kind=epochs: passes over the cluster (the paper's budget: ae_baseline.budget.kind=epochs ae_baseline.init=scratch)
+  steps: 24                    # kind=steps: optimiser steps per cluster AE; kind=converge: the cap
   patience: 3                  # kind=converge: windows in a row without improvement before it stops
   window: 10                   # kind=converge: optimiser steps per window (their mean training loss is compared)
   min_delta: 0.01              # kind=converge: a window improves on the best when its mean loss is below (1 - min_delta) x the best
-init: scratch                  # scratch: every cluster AE starts from a fresh seeded network (the paper); shared: from one AE fit on every map reference; generic_ae: from the generic AE (train role; LCD-ICD's own, so free when both run; needs the same module.net); both then fine-tune on the cluster with `budget` (deviations from the paper)
+init: shared                   # scratch: every cluster AE starts from a fresh seeded network (the paper); shared: from one AE fit on every map reference; generic_ae: from the generic AE (train role; LCD-ICD's own, so free when both run; needs the same module.net); both then fine-tune on the cluster with `budget` (deviations from the paper)
 shared_budget:                 # init=shared: the shared AE's budget (same keys as budget; its own cache entry, shared by every k and variant)
-  kind: epochs                 # epochs 12 over all 440 map references: the same AE as generic k=1 (336 steps)
+  kind: steps                  # 120 optimiser steps over all map references (epochs 12 would be the generic k=1 AE: 336 steps)
   epochs: 12                   # kind=epochs: passes over every map reference
-  steps: 300                   # kind=steps: optimiser steps; kind=converge: the cap
+  steps: 120                   # kind=steps: optimiser steps; kind=converge: the cap
   patience: 3                  # kind=converge: windows without improvement before it stops
   window: 10                   # kind=converge: optimiser steps per window
   min_delta: 0.01              # kind=converge: relative improvement that counts
