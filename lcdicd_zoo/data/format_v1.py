@@ -5,8 +5,10 @@ See the README section "Benchmark format v1". Readers validate everything and ra
 
 Versions: ``1.1`` adds the change kind ``changed``, an optional COCO ``segmentation`` per annotation
 (:mod:`.masks`) and ``info.changes_annotated`` (false: an LCD-only benchmark, pairs and no
-annotations). Version ``1`` folders still read. A writer labels a file with the lowest version that
-holds its content (``1`` when it uses none of the 1.1 additions), so older readers still read it.
+annotations). ``1.2`` adds object boxes on ``train`` images (``change: null``: an object, not a
+change; what a proposal network learns from). Versions ``1`` and ``1.1`` folders still read. A
+writer labels a file with the lowest version that holds its content (``1`` when it uses none of the
+1.1 and 1.2 additions), so older readers still read it.
 """
 
 from __future__ import annotations
@@ -24,8 +26,8 @@ import numpy as np
 from lcdicd_zoo.data.masks import SegmentationError, segmentation_mask
 from lcdicd_zoo.errors import UserError
 
-FORMAT_VERSION = "1.1"  # the newest version this package reads and writes
-READABLE_VERSIONS = ("1", "1.0", "1.1")
+FORMAT_VERSION = "1.2"  # the newest version this package reads and writes
+READABLE_VERSIONS = ("1", "1.0", "1.1", "1.2")
 ANNOTATIONS_FILE = "annotations.json"
 ROLES = ("train", "map", "query")
 CHANGE_KINDS_1_0 = ("appeared", "disappeared", "replaced")
@@ -61,14 +63,15 @@ class Category:
 
 @dataclass(frozen=True)
 class Annotation:
-    """A changed object in a query image. ``bbox`` is COCO ``[x, y, w, h]`` in query pixels, clipped."""
+    """A changed object in a query image, or (``change`` None, 1.2) an object in a train image.
+    ``bbox`` is COCO ``[x, y, w, h]`` in the image's pixels, clipped."""
 
     id: int
     image_id: int
     category_id: int
     bbox: tuple[float, float, float, float]
     area: float
-    change: str
+    change: str | None  # None: a train image's object box (no change: train images have no reference)
     iscrowd: int = 0
     #: COCO RLE dict or polygon list (1.1), in query pixels; None: the box is the region
     segmentation: Any = field(default=None, hash=False)
@@ -133,6 +136,16 @@ class Benchmark:
     def annotations_of(self, image_id: int) -> list[Annotation]:
         return list(self._ann_by_image.get(image_id, []))
 
+    @property
+    def change_annotations(self) -> list[Annotation]:
+        """The annotated changes (query images' annotations), without the train images' object boxes."""
+        return [a for a in self.annotations if a.change is not None]
+
+    @property
+    def object_annotations(self) -> list[Annotation]:
+        """The train images' object boxes (``change`` None, 1.2): what a proposal network trains on."""
+        return [a for a in self.annotations if a.change is None]
+
     def reference_of(self, query_id: int) -> int:
         return self._ref_of[query_id]
 
@@ -193,8 +206,12 @@ def _annotation_json(a: Annotation) -> dict[str, Any]:
 
 
 def required_version(info: Mapping[str, Any], annotations: Iterable[Annotation]) -> str:
-    """The lowest format version that holds this content: ``1.1`` if it uses ``changed``,
-    ``segmentation`` or ``info.changes_annotated``, else ``1``."""
+    """The lowest format version that holds this content: ``1.2`` if it has train object boxes
+    (``change`` None), ``1.1`` if it uses ``changed``, ``segmentation`` or ``info.changes_annotated``,
+    else ``1``."""
+    annotations = list(annotations)
+    if any(a.change is None for a in annotations):
+        return "1.2"
     if "changes_annotated" in info:
         return "1.1"
     for a in annotations:
@@ -299,7 +316,8 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
             f"{path}: info.version is {info.get('version')!r}; this reader reads versions "
             f"{list(READABLE_VERSIONS)}"
         )
-    is_1_1 = version == "1.1"
+    is_1_1 = version in ("1.1", "1.2")  # 1.2 holds everything 1.1 does
+    is_1_2 = version == "1.2"
     annotated = info.get("changes_annotated", True)
     if "changes_annotated" in info and (not is_1_1 or not isinstance(annotated, bool)):
         raise FormatError(
@@ -354,8 +372,11 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         if image_id not in by_id:
             raise c.fail("image_id", f"no image with id {image_id}")
         im = by_id[image_id]
-        if im.role != "query":
-            raise c.fail("image_id", f"image {image_id} has role '{im.role}'; changes annotate query images")
+        if im.role == "map":
+            raise c.fail(
+                "image_id",
+                f"image {image_id} has role 'map'; changes annotate query images, object boxes train images",
+            )
         category_id = c.get("category_id", int)
         if category_id not in cat_seen:
             raise c.fail("category_id", f"no category with id {category_id}")
@@ -385,9 +406,22 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         except OverflowError:
             raise c.fail("area", f"number too large: {area!r}") from None
         iscrowd = c.get("iscrowd", int) if "iscrowd" in rec else 0
-        change = c.get("change", str)
+        change = c.get("change", str, nullable=True)
         kinds = CHANGE_KINDS if is_1_1 else CHANGE_KINDS_1_0
-        if change not in kinds:
+        if im.role == "train":  # an object box for proposal training: there is no reference to change against
+            if change is not None:
+                raise c.fail(
+                    "change",
+                    f"image {image_id} is a train image: its annotations are object boxes with change null, "
+                    f"got {change!r}",
+                )
+            if not is_1_2:
+                raise c.fail("change", "object boxes on train images (change null) need info.version '1.2'")
+        elif change is None:
+            raise c.fail(
+                "change", f"image {image_id} is a query: its annotations need a change kind {list(kinds)}"
+            )
+        elif change not in kinds:
             hint = " (`changed` needs info.version '1.1')" if change in CHANGE_KINDS else ""
             raise c.fail("change", f"unknown change kind {change!r}; expected one of {list(kinds)}{hint}")
         segmentation = rec.get("segmentation")
@@ -407,10 +441,11 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
                 segmentation,
             )
         )
-    if annotated is False and annotations:
+    n_changes = sum(a.change is not None for a in annotations)  # train object boxes are no changes
+    if annotated is False and n_changes:
         raise FormatError(
             f"{path}: info.changes_annotated is false (an LCD-only benchmark) but there are "
-            f"{len(annotations)} annotations"
+            f"{n_changes} change annotations"
         )
 
     pairs: list[Pair] = []

@@ -61,8 +61,8 @@ def pairings_table(bench: Benchmark) -> Table:
 
 def objects_table(bench: Benchmark) -> Table:
     """Annotations per category and change kind (the three paper kinds always, ``changed`` when used)."""
-    counts = Counter((a.category_id, a.change) for a in bench.annotations)
-    used = {a.change for a in bench.annotations}
+    counts = Counter((a.category_id, a.change) for a in bench.change_annotations)
+    used = {a.change for a in bench.change_annotations}
     kinds = [k for k in CHANGE_KINDS if k in CHANGE_KINDS_1_0 or k in used]
     t = Table("Changed objects per category and change kind", ["category", *kinds, "total"])
     for c in bench.categories:
@@ -74,11 +74,11 @@ def objects_table(bench: Benchmark) -> Table:
 
 
 def box_fractions(bench: Benchmark) -> np.ndarray:
-    """Each annotated box's area as % of its image's area."""
+    """Each annotated change box's area as % of its image's area (train object boxes left out)."""
     return np.array(
         [
             100.0 * a.bbox[2] * a.bbox[3] / (bench.image(a.image_id).width * bench.image(a.image_id).height)
-            for a in bench.annotations
+            for a in bench.change_annotations
         ],
         dtype=np.float64,
     )
@@ -121,7 +121,7 @@ def summarize(bench: Benchmark) -> list[Table]:
 
 def report_text(bench: Benchmark, how: str, extra: list[str] | None = None) -> str:
     """The Markdown summary ``benchmark`` and ``convert`` print: a header, then every table."""
-    annotated = f"{len(bench.annotations)}" if bench.changes_annotated else "none (LCD-only benchmark)"
+    annotated = f"{len(bench.change_annotations)}" if bench.changes_annotated else "none (LCD-only benchmark)"
     lines = [
         f"# Benchmark {bench.info.get('name', bench.root.name)}",
         "",
@@ -129,6 +129,7 @@ def report_text(bench: Benchmark, how: str, extra: list[str] | None = None) -> s
         f"- images: {len(bench.images)}; resolution: {resolution_line(bench)}",
         f"- queries: {len(bench.by_role('query'))}; annotated changed objects: {annotated}",
         f"- format version: {bench.info.get('version')}",
+        *([f"- train object boxes: {len(bench.object_annotations)}"] if bench.object_annotations else []),
         *(extra or []),
     ]
     return "\n".join(lines) + "\n\n" + "\n\n".join(t.to_markdown() for t in summarize(bench)) + "\n"

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 # Bump whenever the generator's output (any image byte or JSON value) changes for the same config.
-GENERATOR_VERSION = "1.0.0"
+GENERATOR_VERSION = "1.1.0"  # 1.1.0: train images carry their objects' boxes (format 1.2)
 
 SESSIONS = ("WI", "SP", "SU", "AU")
 CATEGORIES = ("car", "pedestrian", "construction_machine", "poster", "table", "whiteboard")

@@ -13,6 +13,14 @@ different object; the union of both). Boxes are clipped to the image; ``area`` =
 dropped (not annotated, counted in ``info.dropped_small_changes``) only when its pixels in the query
 cover less than ``objects.min_visible_area_frac`` of the image, or its box is narrower or lower than
 ``objects.min_visible_side_px``. Nothing else is dropped.
+
+Train images (format 1.2) carry every visible object's box with ``change: null``, for proposal
+training: the box of the object's visible pixels in that image (the occlusion-aware label map warped
+by the image's own homography, clipped to the image), kept under the same size rule as a change
+(``min_visible_area_frac`` of the image, ``min_visible_side_px`` per side); a fully occluded or
+out-of-view object has no pixels and no box. They come from the label maps the images are rendered
+with, drawing no random number, so no pixel and no query annotation changes; their ids follow the
+queries' annotations.
 """
 
 from __future__ import annotations
@@ -63,7 +71,8 @@ ANNOTATION_RULE = (
     "replaced (different objects: union of both boxes; category = the query's object). Boxes are clipped "
     "to the image and area = w*h. A change is dropped, and counted in dropped_small_changes, only if its "
     "pixels in the query cover less than min_visible_area_frac of the image or its box is narrower or "
-    "lower than min_visible_side_px."
+    "lower than min_visible_side_px. Train images carry every visible object's box (change null): the "
+    "box of its visible pixels in that image, kept under the same size rule."
 )
 
 
@@ -91,6 +100,7 @@ class PlaceResult:
     changes: dict[tuple[str, str], list[Change]] = field(default_factory=dict)
     changed_frac: dict[tuple[str, str], float] = field(default_factory=dict)
     dropped: int = 0
+    objects: dict[str, list[Change]] = field(default_factory=dict)  # train places: session -> visible objects
 
 
 def plan_places(cfg: SyntheticConfig) -> list[PlacePlan]:
@@ -160,6 +170,24 @@ def compute_changes(
     return changes, dropped, union
 
 
+def visible_objects(
+    objects: dict[int, ObjectSpec], labels: np.ndarray, min_area_px: float, min_side_px: int
+) -> list[Change]:
+    """Each object's box of visible pixels in one image (``labels``: its warped label map), by slot,
+    under the change size rule; ``Change.change`` is empty (an object, not a change)."""
+    found: list[Change] = []
+    for slot in sorted(objects):
+        mask = labels == slot
+        box = _bbox(mask)
+        n = int(mask.sum())
+        if box is None or n < min_area_px or box[2] - box[0] < min_side_px or box[3] - box[1] < min_side_px:
+            continue
+        x0, y0, x1, y1 = box
+        bbox = (float(x0), float(y0), float(x1 - x0), float(y1 - y0))
+        found.append(Change(slot, objects[slot].category, "", bbox, n))
+    return found
+
+
 def render_place(cfg: SyntheticConfig, plan: PlacePlan, out_dir: Path | None) -> PlaceResult:
     """Render (and, with ``out_dir``, write) all images of one place and annotate its queries."""
     world = make_world(cfg)
@@ -186,6 +214,12 @@ def render_place(cfg: SyntheticConfig, plan: PlacePlan, out_dir: Path | None) ->
         result.changes[(q, r)] = ch
         result.changed_frac[(q, r)] = float(union.mean())
         result.dropped += dropped
+    if plan.kind == "train":  # deterministic from the rendered label maps: no random number drawn
+        for s in plan.sessions:
+            labels = warp_labels(canvases[s].labels, homs[s], size)
+            result.objects[s] = visible_objects(
+                canvases[s].objects, labels, min_area, cfg.objects.min_visible_side_px
+            )
     return result
 
 
@@ -255,6 +289,7 @@ def _assemble(cfg: SyntheticConfig, results: list[PlaceResult], out_dir: Path) -
         if res.plan.kind == "train":
             for s in res.plan.sessions:
                 add(res.plan.place, s, res.files[s], "train")
+    train_id: dict[tuple[int, str], int] = {(im.place, im.session): im.id for im in images}
     ref_id: dict[tuple[int, str], int] = {}
     for res in results:
         if res.plan.kind == "route":
@@ -287,6 +322,21 @@ def _assemble(cfg: SyntheticConfig, results: list[PlaceResult], out_dir: Path) -
                         change=ch.change,
                     )
                 )
+    train_boxes = 0
+    for res in results:  # after every query annotation, so the queries' annotation ids stay as they were
+        for s in res.plan.sessions if res.plan.kind == "train" else ():
+            for ob in res.objects[s]:
+                annotations.append(
+                    Annotation(
+                        id=len(annotations) + 1,
+                        image_id=train_id[(res.plan.place, s)],
+                        category_id=CATEGORY_IDS[ob.category],
+                        bbox=ob.bbox,
+                        area=float(ob.bbox[2] * ob.bbox[3]),
+                        change=None,
+                    )
+                )
+                train_boxes += 1
     categories = [Category(CATEGORY_IDS[c], c) for c in CATEGORIES]
     preset = preset_name(cfg)
     info = {
@@ -305,6 +355,7 @@ def _assemble(cfg: SyntheticConfig, results: list[PlaceResult], out_dir: Path) -
         "config": cfg.to_dict(),
         "annotation_rule": ANNOTATION_RULE,
         "dropped_small_changes": dropped,
+        "train_object_boxes": train_boxes,
         "mean_changed_area_frac": float(np.mean(changed_frac)) if changed_frac else 0.0,
         "pairings": [f"{q}->{r}" for q, r in PAIRINGS],
     }
