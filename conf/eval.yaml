@@ -11,7 +11,8 @@ defaults:
   - model@generic_ae: generic_ae     # generic_ae.* (conf/model/generic_ae.yaml), the same config `train` fits
   - model@ae_baseline: ae_baseline   # ae_baseline.* (conf/model/ae_baseline.yaml)
   - model@bow_vocab: bow_vocab       # bow_vocab.* (conf/model/bow_vocab.yaml): feature=bow's vocabulary, the same config `train model=bow_vocab` fits
-  - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full, dense, regions, gt = an oracle)
+  - model@proposal_net: proposal_net # proposal_net.* (conf/model/proposal_net.yaml): proposal=detector's network, the same config `train model=proposal_net` fits
+  - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full, dense, regions, detector, gt = an oracle)
   - feature: generic_ae      # feature/ (generic_ae, thumbnail, hog, colour_hist, bow, torchvision)
   - fusion: harmonic         # fusion/ (harmonic, arithmetic, geometric, min, max, median, rrf, isr, borda, combsum, combmnz)
   - pooling: min             # pooling/ (min, mean, score_weighted, top1)

@@ -8,6 +8,7 @@ defaults:
   - model@generic_ae: generic_ae     # generic_ae.*, as in eval and train (same cache entries)
   - model@ae_baseline: ae_baseline   # ae_baseline.*
   - model@bow_vocab: bow_vocab       # bow_vocab.* (feature=bow's vocabulary)
+  - model@proposal_net: proposal_net # proposal_net.* (proposal=detector's network)
   - proposal: grid5          # LCD-ICD's components, as in eval
   - feature: generic_ae
   - fusion: harmonic

@@ -3,6 +3,7 @@
 #   python -m lcdicd_zoo train model=ae_baseline ae_baseline.k=10     # the k-means clustered AE baseline (map)
 #   python -m lcdicd_zoo train model=generic_ae generic_ae.max_epochs=2 trainer.accelerator=gpu
 #   python -m lcdicd_zoo train model=bow_vocab                        # feature=bow's visual vocabulary (train images, k-means)
+#   python -m lcdicd_zoo train model=proposal_net                     # proposal=detector's network (train images' object boxes)
 defaults:
   - common                   # seed, output_dir, hydra run / sweep folders
   - data: synthetic          # the benchmark whose train (generic AE) or map (baseline) images are used

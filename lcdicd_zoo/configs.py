@@ -33,5 +33,8 @@ def fingerprint(component: Any) -> dict[str, Any]:
         raise TypeError(
             f"{type(component).__name__} is not a dataclass instance: it has no config fingerprint"
         )
+    own = getattr(component, "fingerprint", None)
+    if callable(own):  # a component holding weights (proposal=detector) keys on what it loaded
+        return own()
     cls = type(component)
     return {"_target_": f"{cls.__module__}.{cls.__qualname__}", **dataclasses.asdict(component)}

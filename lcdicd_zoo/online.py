@@ -32,6 +32,7 @@ from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
+from lcdicd_zoo.proposals.base import prepare_proposal
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 
 FORMAT_VERSION = 1
@@ -84,6 +85,7 @@ class SLAMMap:
             trainer=to_plain(cfg.trainer),
             cache_dir=cfg.cache_dir,
         )
+        prepare_proposal(detector.proposal, bench, context)  # a proposal network (detector) loads here
         detector.feature.prepare(bench, context)
         detector.feature.to(context.device)
         return cls(detector, bench)

@@ -225,7 +225,7 @@ CASES = [
          setup=_bad_folder(_raw(lambda d, root: (root / "annotations.json").write_bytes(b'{"info": {"n": "\xff"}}')))),
     Case("top level list", FOLDER, "annotations.json: top level must be a JSON object",
          setup=_bad_folder(_raw(lambda d, root: (root / "annotations.json").write_text("[]")))),
-    Case("version 2", FOLDER, "annotations.json: info.version is '2'; this reader reads versions ['1', '1.0', '1.1']",
+    Case("version 2", FOLDER, "annotations.json: info.version is '2'; this reader reads versions ['1', '1.0', '1.1', '1.2']",
          setup=_bad_folder(lambda d, root: d["info"].__setitem__("version", "2"))),
     Case("file_name missing", FOLDER, "annotations.json: images[0] (id=1), field 'file_name': missing key",
          setup=_bad_folder(lambda d, root: d["images"][0].pop("file_name"))),
@@ -241,6 +241,16 @@ CASES = [
          setup=_bad_folder(_set("annotations", 0, "bbox", [10**400, 0, 1, 1]))),
     Case("change kind", FOLDER, "annotations[1] (id=2), field 'change': unknown change kind 'moved'",
          setup=_bad_folder(_set("annotations", 1, "change", "moved"))),
+    Case("change null on a query", FOLDER, "annotations[1] (id=2), field 'change': image 21 is a query: its annotations need a change kind",
+         setup=_bad_folder(_set("annotations", 1, "change", None))),
+    Case("change kind on a train image", FOLDER, "annotations[0] (id=1), field 'change': image 1 is a train image: its annotations are object boxes with change null, got 'appeared'",
+         setup=_bad_folder(_set("annotations", 0, "image_id", 1))),
+    Case("detector DEFAULT offline", ["eval", *SMALL, "methods=[lcdicd]", "proposal=detector", "proposal.architecture=fasterrcnn_mobilenet_v3_large_320_fpn", "proposal.weights=DEFAULT"], "proposal.weights=DEFAULT: torchvision could not download https://download.pytorch.org/models/fasterrcnn_mobilenet_v3_large_320_fpn",
+         needs_cache=True),
+    Case("detector weights missing", ["eval", *SMALL, "methods=[lcdicd]", "proposal=detector", "proposal.weights={root}/none.pt"], "proposal.weights={root}/none.pt: no such file", needs_cache=True),
+    Case("detector null needs own net", ["eval", *SMALL, "methods=[lcdicd]", "proposal=detector", "proposal.architecture=fcos_resnet50_fpn"], "proposal.weights=null trains proposal_net; proposal.architecture=fcos_resnet50_fpn needs proposal.weights=DEFAULT", needs_cache=True),
+    Case("detector top_k", ["eval", "proposal=detector", "proposal.top_k=-1"], "proposal.top_k: expected a non-negative int, got -1"),
+    Case("proposal_net input_size", ["train", "model=proposal_net", "proposal_net.module.net.input_size=[100,100]"], "proposal_net.module.net.input_size: [100, 100] must be divisible by 2**len(channels) = 16"),
     Case("pair to a query", FOLDER, "pairs[0], field 'reference_id': image 21 has role 'query', expected 'map'",
          setup=_bad_folder(_set("pairs", 0, "reference_id", 21))),
     Case("query without pair", FOLDER, "images id=21: query image has no entry in 'pairs'",
@@ -314,6 +324,9 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(
         places.update(case.setup(world, tmp_path))
     args = [a.format(**places) for a in case.args]
     (tmp_path / "work").mkdir()
+    # an empty torch hub cache outside the snapshot: proposal.weights=DEFAULT finds no file there, and
+    # this machine has no internet to download one
+    monkeypatch.setenv("TORCH_HOME", str(tmp_path.parent / f"{tmp_path.name}_torch_home"))
     before = snapshot(tmp_path)
     code, text = run_cli(args, tmp_path / "work", places["cache"], monkeypatch)
     parts = case.says.format(**places, key="\0").split("\0")  # {key}: an entry's hash, any

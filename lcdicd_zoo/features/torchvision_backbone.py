@@ -50,25 +50,24 @@ def _load_state_dict(path: Path) -> dict[str, torch.Tensor]:
     return payload
 
 
-def torchvision_weights(arch: str, name: str) -> dict[str, torch.Tensor]:
-    """torchvision's named weights of ``arch`` (hub cache, else a download); a clear error offline."""
+def torchvision_weights(arch: str, name: str, key: str = "feature.weights") -> dict[str, torch.Tensor]:
+    """torchvision's named weights of ``arch`` (hub cache, else a download); a clear error offline
+    naming the config ``key``."""
     import torchvision
 
     try:
         enum = torchvision.models.get_model_weights(arch)
         weights = enum[name] if name != "DEFAULT" else enum.DEFAULT
     except (KeyError, ValueError) as exc:
-        raise ConfigError(
-            f"feature.weights={name}: not a torchvision weights name of {arch} ({exc})"
-        ) from None
+        raise ConfigError(f"{key}={name}: not a torchvision weights name of {arch} ({exc})") from None
     hub = Path(torch.hub.get_dir()) / "checkpoints" / Path(weights.url).name
     try:
         return weights.get_state_dict(progress=False, check_hash=True)
     except OSError as exc:  # URLError, socket errors, a read-only cache
         raise UserError(
-            f"feature.weights={name}: torchvision could not download {weights.url} ({exc}). Without "
+            f"{key}={name}: torchvision could not download {weights.url} ({exc}). Without "
             f"internet, copy that file to {hub} (the torch hub cache), or pass "
-            "feature.weights=/path/to/state_dict.pth"
+            f"{key}=/path/to/state_dict.pth"
         ) from None
 
 

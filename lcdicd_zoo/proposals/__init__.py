@@ -5,7 +5,13 @@ keys the map-feature cache on them) plus a ``conf/proposal/<name>.yaml`` pointin
 boxes through :func:`proposal_boxes` (docs/architecture.md §6.1).
 """
 
-from lcdicd_zoo.proposals.base import SizeProposals, proposal_boxes, reads_ground_truth, reads_image
+from lcdicd_zoo.proposals.base import (
+    SizeProposals,
+    prepare_proposal,
+    proposal_boxes,
+    reads_ground_truth,
+    reads_image,
+)
 from lcdicd_zoo.proposals.dense import DenseProposals
 from lcdicd_zoo.proposals.grid import FullImageProposals, Grid5Proposals, crop_boxes
 from lcdicd_zoo.proposals.gt import GTProposals
@@ -19,6 +25,7 @@ __all__ = [
     "RegionProposals",
     "SizeProposals",
     "crop_boxes",
+    "prepare_proposal",
     "proposal_boxes",
     "reads_ground_truth",
     "reads_image",

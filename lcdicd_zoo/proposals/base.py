@@ -64,6 +64,14 @@ def proposal_boxes(proposal: Any, image: Tensor, annotations: Sequence[Any] | No
     return proposal(int(image.shape[-1]), int(image.shape[-2]))
 
 
+def prepare_proposal(proposal: Any, bench: Any, context: Any) -> None:
+    """Let a proposal that needs weights (``detector``) load or train them; the others have nothing
+    to prepare. ``bench`` the benchmark a trained network comes from (None: none)."""
+    prepare = getattr(proposal, "prepare", None)
+    if callable(prepare):
+        prepare(bench, context)
+
+
 def reads_image(proposal: Any) -> bool:
     """Whether the boxes depend on more than the image size (then they are computed per image)."""
     return bool(getattr(proposal, "reads_image", False))

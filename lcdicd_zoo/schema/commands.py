@@ -76,6 +76,7 @@ class EvalConfig(Common):
     generic_ae: Component
     ae_baseline: Component
     bow_vocab: Component  # feature=bow's vocabulary (conf/model/bow_vocab.yaml)
+    proposal_net: Component  # proposal=detector's network (conf/model/proposal_net.yaml)
     proposal: Component
     feature: Component
     fusion: Component

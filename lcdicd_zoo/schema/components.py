@@ -151,6 +151,60 @@ class BowVocabModel:
 
 
 @dataclass
+class ObjectnessNet:
+    """``proposal_net.module.net``: the plain CenterNet (``ObjectnessNet``)."""
+
+    _target_: str
+    channels: Annotated[list[PositiveInt], Len(2)]
+    head_channels: PositiveInt
+    input_size: Size
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        ConvAENet.check_node(node, key)  # the same rule: every stage halves the size exactly
+
+
+@dataclass
+class ProposalNetModule:
+    """``proposal_net.module``: the LightningModule (``ProposalNet``); optimiser, schedule: free configs."""
+
+    _target_: str
+    net: ObjectnessNet
+    optimizer: Any
+    scheduler: Any = None
+    size_weight: Weight = 0.1
+
+
+@dataclass
+class ProposalNetModel:
+    """``conf/model/proposal_net.yaml``."""
+
+    _target_: str
+    _recursive_: bool
+    name: str
+    module: ProposalNetModule
+    max_epochs: PositiveInt
+    batch_size: PositiveInt
+    val_fraction: Fraction
+    flip: bool = True
+    checkpoint: Checkpoint = None
+
+
+@dataclass
+class DetectorProposals:
+    """``conf/proposal/detector.yaml``; its network's config is ``proposal_net.*`` (checked as a model)."""
+
+    _target_: str
+    model: ProposalNetModel
+    architecture: Annotated[str, Rule(lambda v: None if v else "empty", what="a model name")]
+    weights: str | None
+    score_threshold: Annotated[float, Min(0), Max(1)]
+    top_k: NonNegativeInt
+    nms_iou: Annotated[float, Min(0), Max(1)]
+    candidates: PositiveInt = 100
+
+
+@dataclass
 class LCDICDMethod:
     """``conf/method/lcdicd.yaml``; its components are checked by their own ``_target_``."""
 
@@ -340,6 +394,8 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.proposals.dense.DenseProposals": DenseProposals,
     "lcdicd_zoo.proposals.regions.RegionProposals": RegionProposals,
     "lcdicd_zoo.proposals.gt.GTProposals": NoArguments,
+    "lcdicd_zoo.models.proposal_net.trainable.ProposalNetTrainable": ProposalNetModel,
+    "lcdicd_zoo.models.proposal_net.proposal.DetectorProposals": DetectorProposals,
     "lcdicd_zoo.fusion.rank_fusion.HarmonicFusion": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.ArithmeticFusion": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.GeometricFusion": NoArguments,

@@ -27,7 +27,7 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FeatureExtractor
-from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth, reads_image
+from lcdicd_zoo.proposals.base import prepare_proposal, proposal_boxes, reads_ground_truth, reads_image
 from lcdicd_zoo.proposals.grid import crop_boxes
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.store import obtain
@@ -179,8 +179,10 @@ def prepare_map_index(
     progress: bool = True,
     owner: str = "lcdicd",
 ) -> tuple[FeatureDatabase, bool]:
-    """Prepare ``extractor`` (find or train its weights) and load or encode the map's features onto the
-    run's device: (database, whether it came from the cache). ``owner`` names the caller in the log."""
+    """Prepare ``proposal`` and ``extractor`` (find or train their weights) and load or encode the map's
+    features onto the run's device: (database, whether it came from the cache). ``owner`` names the
+    caller in the log."""
+    prepare_proposal(proposal, bench, context)
     extractor.prepare(bench, context)
     extractor.to(context.device)
     t0 = time.perf_counter()

@@ -1,0 +1,111 @@
+"""How well each proposal method finds the queries' changed objects: recall at IoU >= 0.5.
+
+Run from a checkout, with the package installed:
+``python benchmarks/proposal_recall.py [--max-boxes 20] [--iou 0.5] [overrides of eval ...]``
+(default: the default preset, seed 0; e.g. ``data=synthetic_tiny`` or ``data.generator.seed=1``).
+
+For every query image and every proposal method (grid5, dense, regions, detector, and gt, the oracle
+ceiling) the boxes are computed as LCD-ICD computes them (``proposal_boxes``), and each annotated
+changed object counts as found when one of the image's boxes overlaps it at IoU >= ``--iou``. Two
+budgets of ``--max-boxes`` boxes per image: ``+grid5`` keeps grid5's six fixed boxes and the method's
+first ``max-boxes`` boxes after them (every method here lists grid5 first, then its own boxes, best
+first), ``total`` the first ``max-boxes`` boxes counting grid5's six. Also printed: the mean number of
+boxes per image (all of them, uncapped) and the milliseconds per image (the ``boxes`` call alone, the
+image already decoded; ``detector``'s one-off prepare, which may train proposal_net, is not counted
+and is printed apart). ``uptime`` is printed before and after: the CPU may be shared.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import torch
+from hydra import compose, initialize_config_dir
+from hydra.utils import instantiate
+from torchvision.ops import box_iou
+
+from lcdicd_zoo.cli import config_dir
+from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.source import load_from_config
+from lcdicd_zoo.data.tensors import to_tensor
+from lcdicd_zoo.proposals import prepare_proposal, proposal_boxes
+
+METHODS = ("grid5", "dense", "regions", "detector", "gt")
+GRID5 = 6  # grid5's boxes, listed first by every method above
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--max-boxes", type=int, default=20, help="boxes per image counted (default 20)")
+    parser.add_argument("--iou", type=float, default=0.5, help="IoU for a found object (default 0.5)")
+    parser.add_argument("--methods", default=",".join(METHODS), help="comma-separated proposal/ options")
+    parser.add_argument("overrides", nargs="*", help="overrides of the eval config (data=..., proposal.*)")
+    args = parser.parse_args()
+    print(f"uptime: {os.popen('uptime').read().strip()}")
+    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+        base = compose("eval", overrides=list(args.overrides))
+        bench, _ = load_from_config(base.data)
+        queries = sorted(bench.by_role("query"), key=lambda r: r.id)
+        images = {q.id: to_tensor(bench.load_image(q)) for q in queries}
+        n_objects = sum(len(bench.annotations_of(q.id)) for q in queries)
+        context = RunContext(
+            seed=int(base.seed), device="cpu", train_missing=True, trainer=to_plain(base.trainer),
+            cache_dir=base.cache_dir, work_dir=Path("lcdicd_training"),
+        )  # fmt: skip
+        print(f"benchmark {bench.info.get('name')}: {len(queries)} queries, {n_objects} changed objects\n")
+        rows = []
+        for name in args.methods.split(","):
+            cfg = compose("eval", overrides=[*args.overrides, f"proposal={name}"])
+            proposal = instantiate(cfg.proposal)
+            t0 = time.perf_counter()
+            prepare_proposal(proposal, bench, context)
+            prepare_s = time.perf_counter() - t0
+            found_extra = found_total = 0
+            n_boxes, seconds = 0, 0.0
+            for q in queries:
+                anns = bench.annotations_of(q.id)
+                t0 = time.perf_counter()
+                boxes = proposal_boxes(proposal, images[q.id], anns).double()
+                seconds += time.perf_counter() - t0
+                n_boxes += len(boxes)
+                if not anns:
+                    continue
+                gt = torch.tensor([a.xyxy for a in anns], dtype=torch.float64)
+                for kept, counter in (
+                    (boxes[: GRID5 + args.max_boxes], "extra"),
+                    (boxes[: args.max_boxes], "total"),
+                ):
+                    hit = int((box_iou(gt, kept).amax(dim=1) >= args.iou).sum())
+                    if counter == "extra":
+                        found_extra += hit
+                    else:
+                        found_total += hit
+            rows.append(
+                (
+                    name,
+                    found_extra,
+                    found_total,
+                    n_boxes / len(queries),
+                    1000 * seconds / len(queries),
+                    prepare_s,
+                )
+            )
+    k = args.max_boxes
+    print(f"| proposal | recall@IoU{args.iou:g}, grid5 + {k} [%] | recall@IoU{args.iou:g}, {k} in all [%] "
+          "| boxes / image | ms / image | prepare [s] |")  # fmt: skip
+    print("| --- | --- | --- | --- | --- | --- |")
+    for name, fe, ft, nb, ms, ps in rows:
+        label = f"{name} (oracle)" if name == "gt" else name
+        print(
+            f"| {label} | {100 * fe / n_objects:.1f} | {100 * ft / n_objects:.1f} | {nb:.1f} | {ms:.1f} "
+            f"| {ps:.1f} |"
+        )
+    print(f"\nuptime: {os.popen('uptime').read().strip()}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,2 @@
+"""``proposal_net``: a class-agnostic object detector trained on the train images' object boxes, the
+default network of ``proposal=detector`` (docs/architecture.md §6.1)."""

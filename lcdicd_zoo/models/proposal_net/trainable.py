@@ -1,0 +1,190 @@
+"""``proposal_net`` as the model cache trains it: the train images' object boxes (format 1.2), one fit."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+import numpy as np
+import torch
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+from torch.utils.data import DataLoader, Dataset
+
+from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.datamodule import split_train_val
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.tensors import to_tensor
+from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.models.proposal_net.lightning_model import ProposalNet
+from lcdicd_zoo.models.proposal_net.torch_model import OUTPUT_STRIDE, ObjectnessNet
+from lcdicd_zoo.training import fit
+from lcdicd_zoo.training.cache import read_manifest
+
+log = logging.getLogger(__name__)
+
+WEIGHTS = "model.pt"
+
+
+def targets(boxes: np.ndarray, out_hw: tuple[int, int]) -> dict[str, torch.Tensor]:
+    """CenterNet targets of (n, 4) XYXY boxes given in output cells on an ``out_hw`` grid: ``heat``
+    (h, w) the max over boxes of a Gaussian at each centre (sigma = side / 6 per axis, 1 at the
+    centre cell), ``size`` (2, h, w) log width / height and ``offset`` (2, h, w) at the centre cells,
+    ``centre`` (h, w) bool."""
+    h, w = out_hw
+    heat = np.zeros((h, w), np.float32)
+    size = np.zeros((2, h, w), np.float32)
+    offset = np.zeros((2, h, w), np.float32)
+    centre = np.zeros((h, w), bool)
+    ys, xs = np.arange(h, dtype=np.float32)[:, None] + 0.5, np.arange(w, dtype=np.float32)[None] + 0.5
+    # larger boxes first, so a small box's centre wins a shared cell (it is the harder one to find)
+    for x0, y0, x1, y1 in sorted(boxes.tolist(), key=lambda b: -(b[2] - b[0]) * (b[3] - b[1])):
+        bw, bh = max(x1 - x0, 1e-3), max(y1 - y0, 1e-3)
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        i, j = min(max(int(cy), 0), h - 1), min(max(int(cx), 0), w - 1)
+        sx, sy = max(bw / 6, 0.5), max(bh / 6, 0.5)
+        g = np.exp(-(((xs - (j + 0.5)) ** 2) / (2 * sx**2) + ((ys - (i + 0.5)) ** 2) / (2 * sy**2)))
+        heat = np.maximum(heat, g.astype(np.float32))
+        heat[i, j] = 1.0
+        size[:, i, j] = (np.log(bw), np.log(bh))
+        offset[:, i, j] = (cx - j, cy - i)
+        centre[i, j] = True
+    return {
+        "heat": torch.from_numpy(heat),
+        "size": torch.from_numpy(size),
+        "offset": torch.from_numpy(offset),
+        "centre": torch.from_numpy(centre),
+    }
+
+
+class BoxDataset(Dataset):
+    """Train images at ``input_size`` with their object boxes' targets; ``flip``: each sample is
+    mirrored left-right with probability 1/2 (the global torch RNG: seeded, and saved on resume)."""
+
+    def __init__(self, images: torch.Tensor, boxes: Sequence[np.ndarray], flip: bool) -> None:
+        self.images, self.boxes, self.flip = images, list(boxes), bool(flip)
+
+    def __len__(self) -> int:
+        return len(self.images)
+
+    def __getitem__(self, index: int) -> dict[str, torch.Tensor]:
+        image, boxes = self.images[index], self.boxes[index].copy()  # boxes in input pixels
+        h, w = image.shape[-2:]
+        if self.flip and bool(torch.rand(()) < 0.5):
+            image = image.flip(-1)
+            boxes[:, [0, 2]] = w - boxes[:, [2, 0]]
+        return {"image": image, **targets(boxes / OUTPUT_STRIDE, (h // OUTPUT_STRIDE, w // OUTPUT_STRIDE))}
+
+
+def train_boxes(bench: Benchmark, input_size: tuple[int, int]) -> tuple[torch.Tensor, list[np.ndarray]]:
+    """Every train image at ``input_size`` (N, 3, H, W) and its object boxes scaled to it (XYXY)."""
+    records = sorted(bench.by_role("train"), key=lambda r: r.id)
+    if not bench.object_annotations:
+        raise UserError(
+            f"{bench.root}: no object boxes on train images (format 1.2, change null) to train proposal_net "
+            "on; the synthetic benchmarks have them, a real one needs them added"
+        )
+    h, w = input_size
+    images, boxes = [], []
+    for rec in records:
+        images.append(to_tensor(bench.load_image(rec), input_size))
+        scale = np.array([w / rec.width, h / rec.height] * 2, np.float32)
+        xyxy = np.array([a.xyxy for a in bench.annotations_of(rec.id)], np.float32).reshape(-1, 4)
+        boxes.append(xyxy * scale)
+    return torch.stack(images), boxes
+
+
+class ProposalNetTrainable:
+    """``conf/model/proposal_net.yaml``: a :class:`ProposalNet` module config and its training budget.
+
+    ``module`` stays a config (``_recursive_: false``) so every fit builds a fresh, seeded network.
+    The key is the module config, ``max_epochs``, ``batch_size``, ``val_fraction`` and ``flip``.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        module: DictConfig,
+        max_epochs: int,
+        batch_size: int,
+        val_fraction: float,
+        flip: bool = True,
+        checkpoint: str | None = None,
+    ) -> None:
+        self.name, self.module = name, module
+        self.max_epochs, self.batch_size = int(max_epochs), int(batch_size)
+        self.val_fraction, self.flip, self.checkpoint = float(val_fraction), bool(flip), checkpoint
+        self.net_config = to_plain(module["net"])
+        self.input_size = (int(self.net_config["input_size"][0]), int(self.net_config["input_size"][1]))
+
+    def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
+        return {
+            "module": to_plain(self.module),
+            "max_epochs": self.max_epochs,
+            "batch_size": self.batch_size,
+            "val_fraction": self.val_fraction,
+            "flip": self.flip,
+        }
+
+    def build_net(self) -> ObjectnessNet:
+        """A fresh network of this config (random initialisation: load weights into it)."""
+        return instantiate(self.module["net"])
+
+    def fit(
+        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
+    ) -> dict[str, Any] | None:
+        L.seed_everything(context.seed, workers=True)
+        images, boxes = train_boxes(bench, self.input_size)
+        train_idx, val_idx = split_train_val(len(images), self.val_fraction, context.seed)
+        module: ProposalNet = instantiate(self.module)
+        gen = torch.Generator().manual_seed(int(context.seed))
+        train = DataLoader(
+            BoxDataset(images[train_idx], [boxes[i] for i in train_idx], self.flip),
+            batch_size=self.batch_size, shuffle=True, generator=gen,
+        )  # fmt: skip
+        val = None
+        if val_idx:
+            val = DataLoader(BoxDataset(images[val_idx], [boxes[i] for i in val_idx], False), self.batch_size)
+        trainer, seconds = fit(
+            module, train, val, context.trainer, run_dir, self.max_epochs, checkpoint_dir=checkpoints
+        )
+        if context.trainer.get("fast_dev_run") or not trainer.is_global_zero:
+            return None
+        torch.save({"state_dict": module.net.cpu().state_dict(), "net": self.net_config}, out / WEIGHTS)
+        log.info("%s: trained in %.1f s", self.name, seconds)
+        return {
+            "weights": WEIGHTS,
+            "train_images": len(train_idx),
+            "val_images": len(val_idx),
+            "train_boxes": int(sum(len(boxes[i]) for i in train_idx)),
+            "fit_seconds": seconds,
+            "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
+        }
+
+    def load(self, folder: Path) -> ObjectnessNet:
+        """The trained network exported into ``folder`` (a cache entry or a given ``checkpoint``)."""
+        path = Path(folder) / (read_manifest(Path(folder)) or {}).get("weights", WEIGHTS)
+        return self.load_file(path, f"{path}")
+
+    def load_file(self, path: Path, what: str) -> ObjectnessNet:
+        """A network of this config with the state dict in ``path`` (``{"state_dict": ...}`` or bare)."""
+        try:
+            payload = torch.load(path, map_location="cpu", weights_only=True)
+        except FileNotFoundError:
+            raise UserError(f"{what}: no such file (a state dict saved with torch.save)") from None
+        except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's to fix
+            raise UserError(f"{what}: not a readable torch state dict ({type(exc).__name__})") from None
+        if isinstance(payload, dict) and isinstance(payload.get("state_dict"), dict):
+            payload = payload["state_dict"]
+        if not isinstance(payload, dict):
+            raise UserError(f"{what}: holds a {type(payload).__name__}, not a state dict")
+        net = self.build_net()
+        try:
+            net.load_state_dict(payload, strict=True)
+        except RuntimeError as exc:
+            raise UserError(f"{what}: does not fit {self.name}.module.net: {str(exc)[:300]}") from None
+        return net.eval()
