@@ -139,8 +139,9 @@ def test_annotation_fields(tiny_bench: Benchmark) -> None:
     assert names == set(CATEGORIES)
     for a in tiny_bench.annotations:
         im = tiny_bench.image(a.image_id)
-        assert im.role == "query"
-        assert a.change in CHANGE_KINDS
+        # changes on queries; since format 1.2 object boxes (change None) on train images
+        assert (im.role, a.change in CHANGE_KINDS) in (("query", True), ("train", False))
+        assert a.change in CHANGE_KINDS or a.change is None
         x, y, w, h = a.bbox
         assert x >= 0 and y >= 0 and x + w <= im.width and y + h <= im.height
         assert a.area == pytest.approx(w * h)
@@ -174,7 +175,8 @@ def test_min_visible_size_rule(tiny_bench: Benchmark, tmp_path: Path) -> None:
     lax = generate_benchmark(
         tiny(objects={"min_visible_area_frac": 0.0, "min_visible_side_px": 1}), tmp_path / "lax", workers=1
     )
-    n, ns, nl = len(tiny_bench.annotations), len(strict.annotations), len(lax.annotations)
+    # the changes (the train images' object boxes follow the same size rule, and are not counted here)
+    n, ns, nl = (len(b.change_annotations) for b in (tiny_bench, strict, lax))
     assert ns < n <= nl
     # Every change is either annotated or counted as dropped: the totals agree across rules.
     assert ns + strict.info["dropped_small_changes"] == n + tiny_bench.info["dropped_small_changes"]

@@ -445,7 +445,7 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
     if annotated is False and n_changes:
         raise FormatError(
             f"{path}: info.changes_annotated is false (an LCD-only benchmark) but there are "
-            f"{n_changes} change annotations"
+            f"{n_changes} annotations of changes"
         )
 
     pairs: list[Pair] = []
