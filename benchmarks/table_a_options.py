@@ -24,6 +24,8 @@ from typing import Any
 import yaml
 
 from lcdicd_zoo.evaluation.sweeps import load_jobs, table_a
+from lcdicd_zoo.training.budget import Budget
+from lcdicd_zoo.training.cache import cache_root
 
 #: slug -> (label, overrides), every budget / init key explicit (defaults may change)
 OPTIONS: dict[str, tuple[str, list[str]]] = {
@@ -101,6 +103,33 @@ def training_seconds(jobs: list[dict[str, Any]]) -> dict[str, float]:
     return out
 
 
+def optimiser_steps(jobs: list[dict[str, Any]], cache: Path) -> dict[str, int] | None:
+    """Per model name, the optimiser steps its fits took (load-independent, unlike seconds), read from
+    the cache entries whose keys match the jobs' configs; None when an entry is not found."""
+    entries = []
+    for path in (cache / "models" / "ae_baseline").glob("*/manifest.json"):
+        entries.append(json.loads(path.read_text(encoding="utf-8")))
+    steps = {"ae_baseline": 0}
+    shared: set[str] = set()
+    for m in jobs:
+        cfg = m["config"]["ae_baseline"]
+        want = {"k": cfg["k"], "variant": cfg["variant"], "init": cfg["init"],
+                "budget": Budget.of(cfg["budget"], "ae_baseline.budget").key()}  # fmt: skip
+        found = [e for e in entries if all(e["key"].get(k) == v for k, v in want.items())]
+        if not found:
+            return None
+        steps["ae_baseline"] += sum(int(c["steps"]) for c in found[0]["clusters"])
+        if found[0]["key"].get("shared_model"):
+            shared.add(found[0]["key"]["shared_model"])
+    for key in sorted(shared):
+        manifest = cache / "models" / "ae_baseline_shared" / key / "manifest.json"
+        if not manifest.is_file():
+            return None
+        data = json.loads(manifest.read_text(encoding="utf-8"))
+        steps["ae_baseline_shared"] = steps.get("ae_baseline_shared", 0) + int(data["steps"])
+    return steps
+
+
 def option_result(slug: str, sweep_dir: Path) -> dict[str, Any]:
     jobs = load_jobs(sweep_dir)
     tables = {theta: table_a(jobs, threshold=theta) for theta in (0.5, 0.25)}
@@ -111,6 +140,7 @@ def option_result(slug: str, sweep_dir: Path) -> dict[str, Any]:
         "columns": tables[0.5].columns[1:],
         "rows": {theta: t.rows for theta, t in tables.items()},
         "training_s": training_seconds(jobs),
+        "steps": optimiser_steps(jobs, cache_root(None)),
         "run_s": sum(float(m["total_s"]) for m in jobs),
         "benchmark": jobs[0]["benchmark"],
     }
@@ -137,14 +167,24 @@ def write_card(results: list[dict[str, Any]], folder: Path) -> None:
         "NCLT top-20 % (one threshold). Written by `" + COMMAND + "`; each option is one "
         "`python -m lcdicd_zoo eval +experiment=paper_table_a <overrides>` sweep.\n",
         f"Benchmark: {bench['name']} ({bench['n_queries']} queries, {bench['n_objects']} objects).\n",
+        "The shipped default is `steps 24 / shared` (120-step shared AE), chosen on another world "
+        "(`data.generator.seed=1`) within the main job's 5 minutes; the README's Table A section "
+        "gives the selection. Training seconds are each fit's as its cache entry recorded it when it "
+        "was trained, on a 2-core CPU often shared with other jobs; the optimiser steps do not depend "
+        "on the load.\n",
         "<!-- results:start (written by python benchmarks/table_a_options.py) -->\n",
     ]
     for r in results:
         train = ", ".join(f"{k} {v:.0f} s" for k, v in sorted(r["training_s"].items()))
+        if r["steps"]:
+            train += " (" + ", ".join(f"{k} {v} optimiser steps" for k, v in sorted(r["steps"].items())) + ")"
         parts.append(f"## {r['label']}\n")
         parts.append(f"Overrides: `{' '.join(r['overrides']) or '(none: the defaults)'}`\n")
         parts.append(markdown(r) + "\n")
-        parts.append(f"Training: {train}; the six jobs' run time {r['run_s']:.0f} s.\n")
+        parts.append(
+            f"Training: {train}; the six jobs ran {r['run_s']:.0f} s (a model already in the cache "
+            "is not trained again).\n"
+        )
     parts.append("<!-- results:end -->\n")
     (folder / "README.md").write_text("\n".join(parts), encoding="utf-8")
     models = []
@@ -161,6 +201,7 @@ def write_card(results: list[dict[str, Any]], folder: Path) -> None:
             "Metadata": {
                 "Overrides": " ".join(r["overrides"]),
                 "Training time (s)": {k: round(v, 1) for k, v in sorted(r["training_s"].items())},
+                "Optimiser steps": r["steps"],
                 "Run time (s)": round(r["run_s"], 1),
                 "Command": COMMAND,
             },
@@ -194,7 +235,8 @@ def main() -> None:
             print(f"== {slug}: {run_sweep(OPTIONS[slug][1], sweep_dir):.0f} s", flush=True)
         results.append(option_result(slug, sweep_dir))
         print(f"\n### {results[-1]['label']}\n\n{markdown(results[-1])}\n", flush=True)
-        print(json.dumps({"training_s": results[-1]["training_s"], "run_s": results[-1]["run_s"]}))
+        r = results[-1]
+        print(json.dumps({"training_s": r["training_s"], "steps": r["steps"], "run_s": r["run_s"]}))
     if str(args.card):
         write_card(results, args.card)
         print(f"card: {args.card}")
