@@ -11,8 +11,9 @@ defaults:
   - model@generic_ae: generic_ae     # generic_ae.* (conf/model/generic_ae.yaml), the same config `train` fits
   - model@ae_baseline: ae_baseline   # ae_baseline.* (conf/model/ae_baseline.yaml)
   - model@bow_vocab: bow_vocab       # bow_vocab.* (conf/model/bow_vocab.yaml): feature=bow's vocabulary, the same config `train model=bow_vocab` fits
+  - model@place_net: place_net       # place_net.* (conf/model/place_net.yaml): feature=place_net's network, the same config `train model=place_net` fits
   - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full, dense, regions, gt = an oracle)
-  - feature: generic_ae      # feature/ (generic_ae, thumbnail, hog, colour_hist, bow, torchvision)
+  - feature: generic_ae      # feature/ (generic_ae, thumbnail, hog, colour_hist, bow, place_net, torchvision)
   - fusion: harmonic         # fusion/ (harmonic, arithmetic, geometric, min, max, median, rrf, isr, borda, combsum, combmnz)
   - pooling: min             # pooling/ (min, mean, score_weighted, top1)
   - retrieval: lcd           # reference-based baselines: how a query's references are found (retrieval/: lcd, global)

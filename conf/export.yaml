@@ -1,6 +1,7 @@
 # Export a trained model (or any feature extractor) as ONNX files with their pre- and post-processing inside, checked against torch.
 #   python -m lcdicd_zoo export model=generic_ae out=/tmp/onnx          # the paper's feature: image + boxes -> features
 #   python -m lcdicd_zoo export model=ae_baseline out=/tmp/onnx         # one LoC graph per cluster AE
+#   python -m lcdicd_zoo export model=place_net out=/tmp/onnx          # the learned place feature: image + boxes -> features
 #   python -m lcdicd_zoo export feature=thumbnail out=/tmp/onnx         # any feature/ option, trained or not
 # The model is the one eval uses for the same data and <model>.* overrides (found in the cache, else trained).
 defaults:
@@ -9,6 +10,7 @@ defaults:
   - trainer: default         # Lightning Trainer, when the model must be trained first
   - model@generic_ae: generic_ae   # generic_ae.* (the generic AE, also what feature=generic_ae uses)
   - model@bow_vocab: bow_vocab     # bow_vocab.* (feature=bow's vocabulary; feature=bow itself is refused: OpenCV keypoints)
+  - model@place_net: place_net     # place_net.* (feature=place_net's network; model=place_net exports the same graph)
   - model: generic_ae        # which model/ option to export (its settings land under <name>.*)
   - proposal: grid5          # the boxes of the feature graphs' parity samples
   - feature: null            # set (feature=<name>) to export that feature extractor instead of the model

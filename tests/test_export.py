@@ -65,6 +65,8 @@ GENERIC = [
 ]
 BASELINE = ["ae_baseline.k=2", "ae_baseline.budget.epochs=1", "ae_baseline.kmeans.n_init=1",
             "ae_baseline.module.net.channels=[8,8]", "ae_baseline.module.net.input_size=[32,32]"]  # fmt: skip
+PLACE_NET = ["place_net.max_epochs=1", "place_net.batch_classes=4", "place_net.module.net.channels=[8,16]",
+             "place_net.module.net.input_size=[32,32]", "place_net.module.net.dim=16"]  # fmt: skip
 RUN = ["data=synthetic_tiny", "trainer.enable_progress_bar=false", "export.n_samples=4", *GENERIC]
 
 
@@ -73,6 +75,8 @@ RUN = ["data=synthetic_tiny", "trainer.enable_progress_bar=false", "export.n_sam
     [
         ("model=generic_ae", ["generic_ae_feature.onnx"]),
         ("model=ae_baseline", ["ae_baseline_all_00.onnx", "ae_baseline_all_01.onnx"]),
+        ("model=place_net", ["place_net_feature.onnx"]),
+        ("feature=place_net", ["feature_place_net.onnx"]),
         ("feature=thumbnail", ["feature_thumbnail.onnx"]),
         ("feature=hog", ["feature_hog.onnx"]),
         ("feature=colour_hist", ["feature_colour_hist.onnx"]),
@@ -92,6 +96,8 @@ def test_export_command_writes_checked_graphs(
     out = tmp_path / "onnx"
     extra = {
         "model=ae_baseline": BASELINE,
+        "model=place_net": PLACE_NET,
+        "feature=place_net": PLACE_NET,
         "feature=torchvision": [
             "feature.weights=random",
             "feature.layer=last",

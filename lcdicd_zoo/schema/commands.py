@@ -76,6 +76,7 @@ class EvalConfig(Common):
     generic_ae: Component
     ae_baseline: Component
     bow_vocab: Component  # feature=bow's vocabulary (conf/model/bow_vocab.yaml)
+    place_net: Component  # feature=place_net's network (conf/model/place_net.yaml)
     proposal: Component
     feature: Component
     fusion: Component
@@ -119,6 +120,7 @@ class TrainConfig(Common):
     data: Data
     trainer: Trainer
     generic_ae: Component
+    proposal: Component  # the boxes place_net learns from (place_net.proposal)
 
 
 @dataclass
@@ -216,6 +218,7 @@ class ExportConfig(Common):
     trainer: Trainer
     generic_ae: Component
     bow_vocab: Component  # feature=bow's vocabulary (export refuses feature=bow itself)
+    place_net: Component  # feature=place_net's network (conf/model/place_net.yaml)
     proposal: Component
     export: ExportKeys
     feature: Component | None = None  # feature=<name>: export that extractor instead of the model

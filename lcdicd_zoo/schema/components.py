@@ -151,6 +151,68 @@ class BowVocabModel:
 
 
 @dataclass
+class PlaceNetNet:
+    """``place_net.module.net``: the plain network (``PlaceNet``)."""
+
+    _target_: str
+    channels: Annotated[list[PositiveInt], Len(1)]
+    dim: PositiveInt
+    input_size: Size
+    pool: Literal["gem", "flatten"] = "gem"
+    p: Annotated[float, Min(0, open=True)] = 3.0
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        factor = 2 ** len(node["channels"])
+        h, w = node["input_size"]
+        if h % factor or w % factor:
+            raise ConfigError(
+                f"{key}.input_size: {[h, w]} must be divisible by 2**len(channels) = {factor} "
+                f"({len(node['channels'])} stride-2 stages)"
+            )
+
+
+@dataclass
+class PlaceNetModule:
+    """``place_net.module``: the LightningModule (``PlaceNetModule``); loss, miner, optimiser and
+    schedule are free configs (pytorch-metric-learning's and torch's own classes)."""
+
+    _target_: str
+    net: PlaceNetNet
+    loss: Any
+    optimizer: Any
+    miner: Any = None
+    scheduler: Any = None
+
+
+@dataclass
+class PlaceNetAugment:
+    """``place_net.augment``: half-ranges of the per-crop jitter."""
+
+    shift: Annotated[float, Min(0)]
+    scale: Annotated[float, Min(0)]
+    brightness: Annotated[float, Min(0), Max(1)]
+    contrast: Annotated[float, Min(0), Max(1)]
+    saturation: Annotated[float, Min(0), Max(1)]
+
+
+@dataclass
+class PlaceNetModel:
+    """``conf/model/place_net.yaml``."""
+
+    _target_: str
+    _recursive_: bool
+    name: str
+    proposal: Any  # the run's proposal config, checked as `proposal`
+    module: PlaceNetModule
+    max_epochs: PositiveInt
+    batch_classes: Annotated[int, Min(2)]
+    augment: PlaceNetAugment | None = None
+    num_workers: NonNegativeInt = 0
+    checkpoint: Checkpoint = None
+
+
+@dataclass
 class LCDICDMethod:
     """``conf/method/lcdicd.yaml``; its components are checked by their own ``_target_``."""
 
@@ -267,6 +329,14 @@ class BowFeature:
 
 
 @dataclass
+class PlaceNetFeature:
+    """``conf/feature/place_net.yaml``; its network is ``place_net.*`` (checked as a model)."""
+
+    _target_: str
+    model: PlaceNetModel
+
+
+@dataclass
 class NoArguments:
     """A proposal method, fusion rule or pooling of the package: no keys besides ``_target_``."""
 
@@ -332,6 +402,8 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.models.generic_ae.feature.GenericAEFeature": GenericAEFeature,
     "lcdicd_zoo.models.bow.trainable.BowVocabTrainable": BowVocabModel,
     "lcdicd_zoo.models.bow.feature.BowFeature": BowFeature,
+    "lcdicd_zoo.models.place_net.trainable.PlaceNetTrainable": PlaceNetModel,
+    "lcdicd_zoo.models.place_net.feature.PlaceNetFeature": PlaceNetFeature,
     "lcdicd_zoo.features.hog.HOGFeature": HOGFeature,
     "lcdicd_zoo.features.colour_hist.ColourHistogram": ColourHistogram,
     "lcdicd_zoo.features.torchvision_backbone.TorchvisionBackbone": TorchvisionFeature,

@@ -1,0 +1,50 @@
+"""``PlaceNetModule``: Lightning training of :class:`PlaceNet` with a pytorch-metric-learning loss."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import lightning as L
+import torch
+
+from lcdicd_zoo.models.place_net.torch_model import PlaceNet
+
+
+class PlaceNetModule(L.LightningModule):
+    """Trains ``net`` on batches of ``{"crops": (B, 3, h, w), "labels": (B,)}`` (equal label = the same
+    place and box, :mod:`lcdicd_zoo.models.place_net.crops`).
+
+    ``loss``: a pytorch-metric-learning loss (e.g. ``MultiSimilarityLoss``) called as
+    ``loss(embeddings, labels, pairs)``; ``miner`` (optional, e.g. ``MultiSimilarityMiner``) picks the
+    informative pairs of each batch first. ``optimizer`` / ``scheduler``: ``_partial_`` configs, the
+    scheduler stepped once per epoch.
+    """
+
+    def __init__(
+        self,
+        net: PlaceNet,
+        loss: torch.nn.Module,
+        optimizer: Callable[..., torch.optim.Optimizer],
+        miner: torch.nn.Module | None = None,
+        scheduler: Callable[..., torch.optim.lr_scheduler.LRScheduler] | None = None,
+    ) -> None:
+        super().__init__()
+        self.save_hyperparameters(logger=False, ignore=["net", "loss", "miner"])
+        self.net, self.loss, self.miner = net, loss, miner
+
+    def forward(self, crops: torch.Tensor) -> torch.Tensor:
+        return self.net(crops)
+
+    def training_step(self, batch: dict[str, Any], batch_idx: int) -> torch.Tensor:
+        emb, labels = self.net(batch["crops"]), batch["labels"]
+        pairs = self.miner(emb, labels) if self.miner is not None else None
+        loss = self.loss(emb, labels, pairs)
+        self.log("train/loss", loss, prog_bar=True, on_step=False, on_epoch=True, batch_size=len(labels))
+        return loss
+
+    def configure_optimizers(self):
+        opt = self.hparams.optimizer(params=self.net.parameters())
+        if self.hparams.scheduler is None:
+            return opt
+        return {"optimizer": opt, "lr_scheduler": self.hparams.scheduler(optimizer=opt)}

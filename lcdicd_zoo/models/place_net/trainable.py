@@ -1,0 +1,143 @@
+"""The place feature as the model cache trains it: the train role's proposal crops, one seeded fit."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+import torch
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+from torch.utils.data import DataLoader
+
+from lcdicd_zoo.configs import to_plain
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
+from lcdicd_zoo.models.place_net.crops import Augment, PlaceCrops, collate_classes
+from lcdicd_zoo.models.place_net.lightning_model import PlaceNetModule
+from lcdicd_zoo.models.place_net.torch_model import PlaceNet
+from lcdicd_zoo.training import fit
+from lcdicd_zoo.training.cache import read_manifest
+
+log = logging.getLogger(__name__)
+
+WEIGHTS = "model.pt"
+
+
+class PlaceNetTrainable:
+    """``conf/model/place_net.yaml``: a :class:`PlaceNetModule` config, the proposal whose crops it
+    learns from, the augmentation and the budget.
+
+    Each batch holds ``batch_classes`` (place, box) classes with every session of each
+    (:class:`~lcdicd_zoo.models.place_net.crops.PlaceCrops`), so every anchor has its positives in
+    the batch. The cache key is the module config, the proposal config, ``augment``, ``max_epochs``
+    and ``batch_classes``; ``num_workers`` does not change the weights (seeded workers).
+    """
+
+    def __init__(
+        self,
+        name: str,
+        module: DictConfig,
+        proposal: DictConfig,
+        max_epochs: int,
+        batch_classes: int,
+        augment: Mapping[str, float] | None = None,
+        num_workers: int = 0,
+        checkpoint: str | None = None,
+    ) -> None:
+        self.name, self.module, self.proposal = name, module, proposal
+        self.max_epochs, self.batch_classes = int(max_epochs), int(batch_classes)
+        self.augment = Augment(**dict(augment)) if augment is not None else None
+        self.num_workers, self.checkpoint = int(num_workers), checkpoint
+        net = module["net"]
+        self.input_size = (int(net["input_size"][0]), int(net["input_size"][1]))
+        self.feature_dim = int(net["dim"])
+
+    def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
+        return {
+            "module": to_plain(self.module),
+            "proposal": to_plain(self.proposal),
+            "augment": None if self.augment is None else vars(self.augment),
+            "max_epochs": self.max_epochs,
+            "batch_classes": self.batch_classes,
+        }
+
+    def fit(
+        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
+    ) -> dict[str, Any] | None:
+        L.seed_everything(context.seed, workers=True)
+        data = PlaceCrops(bench, instantiate(self.proposal), self.input_size, self.augment)
+        loader = DataLoader(
+            data,
+            batch_size=self.batch_classes,
+            shuffle=True,
+            collate_fn=collate_classes,
+            num_workers=self.num_workers,
+            generator=torch.Generator().manual_seed(int(context.seed)),
+        )
+        module: PlaceNetModule = instantiate(self.module)
+        trainer, seconds = fit(
+            module, loader, None, context.trainer, run_dir, self.max_epochs, checkpoint_dir=checkpoints
+        )
+        if context.trainer.get("fast_dev_run") or not trainer.is_global_zero:
+            return None
+        export_weights(module.net.cpu().eval(), out / WEIGHTS)
+        log.info("%s: trained in %.1f s", self.name, seconds)
+        return {
+            "weights": WEIGHTS,
+            "feature_dim": module.net.dim,
+            "train_images": len(data.images),
+            "classes": len(data),
+            "fit_seconds": seconds,
+            "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
+        }
+
+    @staticmethod
+    def weights_file(folder: Path) -> Path:
+        """The weights file exported into ``folder`` (a cache entry or a given ``checkpoint``)."""
+        return folder / (read_manifest(folder) or {}).get("weights", WEIGHTS)
+
+    @classmethod
+    def load(cls, folder: Path, map_location: str = "cpu") -> PlaceNet:
+        return load_network(cls.weights_file(folder), map_location)
+
+    def onnx_graphs(self, folder: Path, samples: ExportSamples) -> list[OnnxGraph]:
+        """``place_net_feature.onnx``: ``feature=place_net`` from a decoded image and its boxes."""
+        net = self.load(folder)
+        return [
+            feature_graph(
+                "place_net_feature",
+                net,
+                self.input_size,
+                samples,
+                "image: RGB uint8 (H, W, 3); boxes: (n, 4) float XYXY pixel boxes (e.g. grid5's) -> "
+                f"features (n, {net.dim}): /255, each box cropped and resized to {list(self.input_size)} "
+                "by roi_align (aligned, adaptive sampling), PlaceNet (conv stages, pooling, linear), "
+                "L2-normalised",
+            )
+        ]
+
+
+def export_weights(net: PlaceNet, path: Path) -> Path:
+    """Save ``net`` (state dict + ``net.init_args``); :func:`load_network` reads it with ``weights_only``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({"network": net.init_args, "state_dict": net.state_dict()}, path)
+    return path
+
+
+def load_network(path: Path, map_location: str = "cpu") -> PlaceNet:
+    """The :class:`PlaceNet` saved by :func:`export_weights`, in eval mode (no code is unpickled)."""
+    if not Path(path).is_file():
+        raise UserError(f"{path}: no trained weights there")
+    try:
+        payload = torch.load(path, map_location=map_location, weights_only=True)
+        net = PlaceNet(**payload["network"])
+        net.load_state_dict(payload["state_dict"])
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is the same user-facing fault
+        raise UserError(f"{path}: not a readable weights file ({type(exc).__name__}: {exc})") from exc
+    return net.eval()
