@@ -71,7 +71,7 @@ def test_crops_are_the_proposal_boxes_of_each_place(tiny_benchmark) -> None:
 
 
 def test_the_network_gives_unit_vectors() -> None:
-    net = PlaceNet(channels=[8, 16], dim=16, input_size=[32, 32]).eval()
+    net = PlaceNet(channels=[8, 16], dim=16, input_size=[32, 32], pool="gem").eval()
     out = net(torch.rand(5, 3, 32, 32))
     assert out.shape == (5, 16)
     torch.testing.assert_close(out.norm(dim=1), torch.ones(5))

@@ -13,8 +13,8 @@ module:                        # the LightningModule trained (lightning_model.Pl
     channels: [16, 32, 64, 128]  # one stage each: a stride-2 and a stride-1 3x3 conv, batch norm, ReLU
     dim: 128                   # the feature's length (a linear projection, then L2 normalisation)
     input_size: [64, 64]       # (h, w) crops are resized to; divisible by 2**len(channels)
-    pool: gem                  # gem: generalised mean over the last map (shift-tolerant) | flatten: the whole map (keeps layout)
-    p: 3.0                     # GeM's initial exponent (learned)
+    pool: flatten              # flatten: the whole last map (keeps the layout; seed 1: R@1 67.9 % vs 60.0 % with gem) | gem: generalised mean (shift-tolerant)
+    p: 3.0                     # pool=gem: its initial exponent (learned)
   loss:                        # pytorch-metric-learning loss on the batch's embeddings and labels
     _target_: pytorch_metric_learning.losses.MultiSimilarityLoss
     alpha: 2.0                 # weight of positive pairs (the library's default)

@@ -158,7 +158,7 @@ class PlaceNetNet:
     channels: Annotated[list[PositiveInt], Len(1)]
     dim: PositiveInt
     input_size: Size
-    pool: Literal["gem", "flatten"] = "gem"
+    pool: Literal["gem", "flatten"] = "flatten"
     p: Annotated[float, Min(0, open=True)] = 3.0
 
     @staticmethod

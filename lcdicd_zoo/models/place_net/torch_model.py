@@ -1,10 +1,11 @@
 """``PlaceNet``: the place feature's network, a plain ``nn.Module`` (usable and exportable without Lightning).
 
 One stage per entry of ``channels``: a stride-2 3x3 convolution then a stride-1 3x3 convolution, each
-followed by batch normalisation and ReLU; then GeM pooling over the last map
-(``(mean max(x, eps)^p)^(1/p)``, ``p`` learned, as in the place-recognition literature) or the whole
-map flattened (``pool=flatten``: keeps the layout, less tolerant of shifts); a linear projection to
-``dim``; L2 normalisation. Input: ``(B, 3, h, w)`` crops in [0, 1] at ``input_size``.
+followed by batch normalisation and ReLU; then the whole last map flattened (``pool=flatten``, the
+default: it keeps the layout, which told places apart better on the seed-1 benchmark) or GeM pooling
+(``(mean max(x, eps)^p)^(1/p)``, ``p`` learned, the place-recognition literature's; more tolerant of
+shifts); a linear projection to ``dim``; L2 normalisation. Input: ``(B, 3, h, w)`` crops in [0, 1] at
+``input_size``.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ class PlaceNet(nn.Module):
         channels: Sequence[int] = (16, 32, 64, 128),
         dim: int = 128,
         input_size: Sequence[int] = (64, 64),
-        pool: str = "gem",
+        pool: str = "flatten",
         p: float = 3.0,
     ) -> None:
         super().__init__()
