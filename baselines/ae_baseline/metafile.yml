@@ -13,9 +13,9 @@ Models:
   Config: conf/experiment/zoo_ae_baseline.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 237.5
-    Prepare time (s): 222.11
-    Predict time (ms/query): 24.21
+    Run time (s): 9.7
+    Prepare time (s): 0.1
+    Predict time (ms/query): 13.13
     Command: python -m lcdicd_zoo leaderboard
     Packages:
       lcdicd_zoo: 0.1.0
@@ -31,16 +31,16 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 7.3529
-      top-5% cov>=25%: 17.0168
-      top-10% cov>=50%: 15.3361
-      top-10% cov>=25%: 31.3025
-      top-15% cov>=50%: 21.0084
-      top-15% cov>=25%: 39.4958
-      top-20% cov>=50%: 25.8403
-      top-20% cov>=25%: 46.8487
-      pixel AUROC: 0.5404
-      pixel AP: 0.1003
+      top-5% cov>=50%: 5.042
+      top-5% cov>=25%: 15.7563
+      top-10% cov>=50%: 14.7059
+      top-10% cov>=25%: 27.3109
+      top-15% cov>=50%: 19.958
+      top-15% cov>=25%: 38.8655
+      top-20% cov>=50%: 27.1008
+      top-20% cov>=25%: 47.0588
+      pixel AUROC: 0.5454
+      pixel AP: 0.0998
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:
@@ -50,13 +50,13 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 6.3025
-      top-5% cov>=25%: 14.7059
-      top-10% cov>=50%: 13.8655
-      top-10% cov>=25%: 22.479
-      top-15% cov>=50%: 18.2773
-      top-15% cov>=25%: 29.6218
-      top-20% cov>=50%: 25.2101
-      top-20% cov>=25%: 39.2857
-      pixel AUROC: 0.5077
-      pixel AP: 0.091
+      top-5% cov>=50%: 5.2521
+      top-5% cov>=25%: 15.5462
+      top-10% cov>=50%: 12.605
+      top-10% cov>=25%: 25.6303
+      top-15% cov>=50%: 19.958
+      top-15% cov>=25%: 34.4538
+      top-20% cov>=50%: 25.6303
+      top-20% cov>=25%: 44.7479
+      pixel AUROC: 0.5355
+      pixel AP: 0.0942
