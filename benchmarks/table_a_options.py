@@ -226,7 +226,7 @@ def main() -> None:
     parser.add_argument("--options", nargs="+", default=list(OPTIONS), choices=list(OPTIONS))
     parser.add_argument("--out", type=Path, default=Path("table_a_sweeps"), help="a sweep folder per option")
     parser.add_argument("--reuse", action="store_true", help="use a finished sweep instead of rerunning")
-    parser.add_argument("--card", type=Path, default=Path("baselines/table_a"), help="card folder ('': none)")
+    parser.add_argument("--card", default="baselines/table_a", help="card folder ('': none)")
     args = parser.parse_args()
     results = []
     for slug in args.options:
@@ -237,8 +237,8 @@ def main() -> None:
         print(f"\n### {results[-1]['label']}\n\n{markdown(results[-1])}\n", flush=True)
         r = results[-1]
         print(json.dumps({"training_s": r["training_s"], "steps": r["steps"], "run_s": r["run_s"]}))
-    if str(args.card):
-        write_card(results, args.card)
+    if args.card:  # a Path("") would be "." and write over the checkout's README
+        write_card(results, Path(args.card))
         print(f"card: {args.card}")
 
 

@@ -138,3 +138,70 @@ Models:
       generic, k=15, top-20% cov>=25%: 44.958
       season-specific, k=1, top-20% cov>=25%: 43.4874
       season-specific, k=10, top-20% cov>=25%: 44.7479
+- Name: table_a_steps36_generic
+  In Collection: table_a
+  Config: conf/experiment/paper_table_a.yaml
+  Metadata:
+    Overrides: ae_baseline.budget.kind=steps ae_baseline.budget.steps=36 ae_baseline.init=generic_ae
+    Training time (s):
+      ae_baseline: 2284.6
+      generic_ae: 108.0
+    Optimiser steps:
+      ae_baseline: 2700
+    Run time (s): 2577.2
+    Command: python benchmarks/table_a_options.py
+  Results:
+  - Task: Image Change Detection
+    Dataset: synthetic-default (240 queries, 476 objects)
+    Protocol:
+      setting: gt_viewpoint
+      selection: gt_reference
+    Metrics:
+      generic, k=1, top-5% cov>=50%: 5.6723
+      generic, k=5, top-5% cov>=50%: 6.0924
+      generic, k=10, top-5% cov>=50%: 5.6723
+      generic, k=15, top-5% cov>=50%: 6.9328
+      season-specific, k=1, top-5% cov>=50%: 5.2521
+      season-specific, k=10, top-5% cov>=50%: 5.8824
+      generic, k=1, top-10% cov>=50%: 14.0756
+      generic, k=5, top-10% cov>=50%: 16.1765
+      generic, k=10, top-10% cov>=50%: 15.5462
+      generic, k=15, top-10% cov>=50%: 15.9664
+      season-specific, k=1, top-10% cov>=50%: 15.5462
+      season-specific, k=10, top-10% cov>=50%: 13.2353
+      generic, k=1, top-15% cov>=50%: 21.6387
+      generic, k=5, top-15% cov>=50%: 20.5882
+      generic, k=10, top-15% cov>=50%: 20.7983
+      generic, k=15, top-15% cov>=50%: 20.5882
+      season-specific, k=1, top-15% cov>=50%: 20.1681
+      season-specific, k=10, top-15% cov>=50%: 20.7983
+      generic, k=1, top-20% cov>=50%: 31.7227
+      generic, k=5, top-20% cov>=50%: 27.521
+      generic, k=10, top-20% cov>=50%: 27.9412
+      generic, k=15, top-20% cov>=50%: 27.521
+      season-specific, k=1, top-20% cov>=50%: 25.8403
+      season-specific, k=10, top-20% cov>=50%: 27.7311
+      generic, k=1, top-5% cov>=25%: 17.6471
+      generic, k=5, top-5% cov>=25%: 17.0168
+      generic, k=10, top-5% cov>=25%: 16.5966
+      generic, k=15, top-5% cov>=25%: 16.5966
+      season-specific, k=1, top-5% cov>=25%: 18.0672
+      season-specific, k=10, top-5% cov>=25%: 16.5966
+      generic, k=1, top-10% cov>=25%: 28.9916
+      generic, k=5, top-10% cov>=25%: 28.5714
+      generic, k=10, top-10% cov>=25%: 28.3613
+      generic, k=15, top-10% cov>=25%: 28.5714
+      season-specific, k=1, top-10% cov>=25%: 27.521
+      season-specific, k=10, top-10% cov>=25%: 27.7311
+      generic, k=1, top-15% cov>=25%: 40.9664
+      generic, k=5, top-15% cov>=25%: 38.8655
+      generic, k=10, top-15% cov>=25%: 39.4958
+      generic, k=15, top-15% cov>=25%: 38.2353
+      season-specific, k=1, top-15% cov>=25%: 37.1849
+      season-specific, k=10, top-15% cov>=25%: 39.2857
+      generic, k=1, top-20% cov>=25%: 50.6303
+      generic, k=5, top-20% cov>=25%: 47.6891
+      generic, k=10, top-20% cov>=25%: 45.7983
+      generic, k=15, top-20% cov>=25%: 46.2185
+      season-specific, k=1, top-20% cov>=25%: 45.1681
+      season-specific, k=10, top-20% cov>=25%: 46.0084
