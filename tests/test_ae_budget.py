@@ -167,11 +167,9 @@ def test_budget_and_init_are_part_of_the_key(tiny_benchmark, tmp_path: Path) -> 
     )
 
 
-def test_shared_init_starts_every_cluster_from_the_shared_weights(
-    tiny_benchmark, tmp_path, monkeypatch
-) -> None:
-    """init=shared: the shared AE is fit once (its own cache entry, found again by another k), and every
-    cluster AE's network holds exactly its weights when its fit starts; the result is deterministic."""
+def capture_fit_starts(monkeypatch) -> tuple[list[dict[str, torch.Tensor]], object]:
+    """Patch the Trainer builder so every fit records its network's weights when it starts; returns
+    that list and the original builder (to undo the patch)."""
     starts: list[dict[str, torch.Tensor]] = []
 
     class Capture(L.Callback):
@@ -186,6 +184,15 @@ def test_shared_init_starts_every_cluster_from_the_shared_weights(
         return t
 
     monkeypatch.setattr(trainer_module, "build_trainer", with_capture)
+    return starts, build
+
+
+def test_shared_init_starts_every_cluster_from_the_shared_weights(
+    tiny_benchmark, tmp_path, monkeypatch
+) -> None:
+    """init=shared: the shared AE is fit once (its own cache entry, found again by another k), and every
+    cluster AE's network holds exactly its weights when its fit starts; the result is deterministic."""
+    starts, build = capture_fit_starts(monkeypatch)
     overrides = ("ae_baseline.init=shared", "ae_baseline.shared_budget.epochs=2",
                  "ae_baseline.budget.kind=steps", "ae_baseline.budget.steps=3")  # fmt: skip
     ctx = context(tmp_path / "c")
@@ -217,20 +224,7 @@ def test_generic_ae_init_starts_every_cluster_from_the_generic_ae(
 ) -> None:
     """init=generic_ae: the generic AE (train role) is found or fit once, and both cluster AEs start from
     exactly its network weights; its cache key is part of the baseline's."""
-    starts: list[dict[str, torch.Tensor]] = []
-
-    class Capture(L.Callback):
-        def on_train_start(self, trainer, pl_module) -> None:
-            starts.append({k: v.detach().clone() for k, v in pl_module.net.state_dict().items()})
-
-    build = trainer_module.build_trainer
-
-    def with_capture(*args, **kwargs):
-        t = build(*args, **kwargs)
-        t.callbacks.insert(0, Capture())
-        return t
-
-    monkeypatch.setattr(trainer_module, "build_trainer", with_capture)
+    starts, _ = capture_fit_starts(monkeypatch)
     ctx = context(tmp_path / "c")
     m = model("ae_baseline.k=2", "ae_baseline.init=generic_ae", *GENERIC,
               "ae_baseline.budget.kind=steps", "ae_baseline.budget.steps=2")  # fmt: skip

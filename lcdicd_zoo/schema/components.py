@@ -203,13 +203,7 @@ class PlaceNetNet:
 
     @staticmethod
     def check_node(node: Any, key: str) -> None:
-        factor = 2 ** len(node["channels"])
-        h, w = node["input_size"]
-        if h % factor or w % factor:
-            raise ConfigError(
-                f"{key}.input_size: {[h, w]} must be divisible by 2**len(channels) = {factor} "
-                f"({len(node['channels'])} stride-2 stages)"
-            )
+        ConvAENet.check_node(node, key)  # the same rule: every stage halves the size exactly
 
 
 @dataclass
