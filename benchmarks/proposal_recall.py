@@ -2,7 +2,9 @@
 
 Run from a checkout, with the package installed:
 ``python benchmarks/proposal_recall.py [--max-boxes 20] [--iou 0.5] [overrides of eval ...]``
-(default: the default preset, seed 0; e.g. ``data=synthetic_tiny`` or ``data.generator.seed=1``).
+(default: the default preset, seed 0; e.g. ``data=synthetic_tiny`` or ``data.generator.seed=1``;
+``proposal.<key>=<value>`` applies to the methods whose config has the key, e.g.
+``--methods detector proposal.score_threshold=0.1``).
 
 For every query image and every proposal method (grid5, dense, regions, detector, and gt, the oracle
 ceiling) the boxes are computed as LCD-ICD computes them (``proposal_boxes``), and each annotated
@@ -23,8 +25,10 @@ import time
 from pathlib import Path
 
 import torch
+import yaml
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
+from omegaconf import OmegaConf
 from torchvision.ops import box_iou
 
 from lcdicd_zoo.cli import config_dir
@@ -47,19 +51,28 @@ def main() -> None:
     args = parser.parse_args()
     print(f"uptime: {os.popen('uptime').read().strip()}")
     with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
-        base = compose("eval", overrides=list(args.overrides))
+        # proposal.* overrides (e.g. proposal.score_threshold=0.1) apply to the methods that have the key
+        own = [o for o in args.overrides if o.startswith("proposal.")]
+        shared = [o for o in args.overrides if o not in own]
+        unused = set(own)
+        base = compose("eval", overrides=shared)
         bench, _ = load_from_config(base.data)
         queries = sorted(bench.by_role("query"), key=lambda r: r.id)
         images = {q.id: to_tensor(bench.load_image(q)) for q in queries}
         n_objects = sum(len(bench.annotations_of(q.id)) for q in queries)
         context = RunContext(
             seed=int(base.seed), device="cpu", train_missing=True, trainer=to_plain(base.trainer),
-            cache_dir=base.cache_dir, work_dir=Path("lcdicd_training"),
+            cache_dir=base.cache_dir, work_dir=Path("outputs/proposal_recall"),
         )  # fmt: skip
         print(f"benchmark {bench.info.get('name')}: {len(queries)} queries, {n_objects} changed objects\n")
         rows = []
         for name in args.methods.split(","):
-            cfg = compose("eval", overrides=[*args.overrides, f"proposal={name}"])
+            cfg = compose("eval", overrides=[*shared, f"proposal={name}"])
+            for o in own:
+                key, value = o.split("=", 1)
+                if OmegaConf.select(cfg, key) is not None:
+                    OmegaConf.update(cfg, key, yaml.safe_load(value))
+                    unused.discard(o)
             proposal = instantiate(cfg.proposal)
             t0 = time.perf_counter()
             prepare_proposal(proposal, bench, context)
@@ -94,6 +107,8 @@ def main() -> None:
                     prepare_s,
                 )
             )
+    if unused:
+        raise SystemExit(f"no proposal method in --methods has {sorted(unused)}")
     k = args.max_boxes
     print(f"| proposal | recall@IoU{args.iou:g}, grid5 + {k} [%] | recall@IoU{args.iou:g}, {k} in all [%] "
           "| boxes / image | ms / image | prepare [s] |")  # fmt: skip

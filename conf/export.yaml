@@ -11,8 +11,9 @@ defaults:
   - model@generic_ae: generic_ae   # generic_ae.* (the generic AE, also what feature=generic_ae uses)
   - model@bow_vocab: bow_vocab     # bow_vocab.* (feature=bow's vocabulary; feature=bow itself is refused: OpenCV keypoints)
   - model@place_net: place_net     # place_net.* (feature=place_net's network; model=place_net exports the same graph)
+  - model@proposal_net: proposal_net  # proposal_net.* (proposal=detector's network, for the parity samples' boxes)
   - model: generic_ae        # which model/ option to export (its settings land under <name>.*)
-  - proposal: grid5          # the boxes of the feature graphs' parity samples
+  - proposal: grid5          # the boxes of the feature graphs' parity samples (proposal=detector: its network loaded or trained first)
   - feature: null            # set (feature=<name>) to export that feature extractor instead of the model
   - _self_
 

@@ -140,3 +140,26 @@ def test_export_command_writes_checked_graphs(
         session = ort.InferenceSession(str(out / record["file"]), providers=["CPUExecutionProvider"])
         (got,) = session.run(None, {"image": image, "boxes": Grid5Proposals()(*image.shape[1::-1]).numpy()})
         assert np.abs(got - want).max() < 1e-5
+
+
+def test_export_with_detector_boxes_trains_proposal_net_first(tmp_path: Path, monkeypatch) -> None:
+    """``export proposal=detector`` composes ``proposal_net`` and prepares the detector before it picks
+    the parity samples (it failed on a missing ``${proposal_net}`` before), so the samples' boxes are
+    grid5's six plus the detector's, and the network lands in the cache."""
+    pytest.importorskip("onnxruntime", reason="the export extra (onnx, onnxruntime) is not installed")
+    from hydra.core.hydra_config import HydraConfig
+
+    from lcdicd_zoo.commands.export import run
+
+    monkeypatch.setenv("LCDICD_ZOO_CACHE", str(tmp_path / "cache"))
+    out = tmp_path / "onnx"
+    tiny_net = ["proposal_net.max_epochs=1", "proposal_net.batch_size=4",
+                "proposal_net.module.net.channels=[8,8]", "proposal_net.module.net.head_channels=8",
+                "proposal_net.module.net.input_size=[32,48]"]  # fmt: skip
+    cfg = compose("export", [*RUN, "feature=hog", "proposal=detector", *tiny_net, f"out={out}",
+                             f"output_dir={tmp_path / 'run'}"], return_hydra_config=True)  # fmt: skip
+    HydraConfig().set_config(cfg)
+    manifest = run(cfg)
+    (record,) = manifest["graphs"]
+    assert record["parity"]["passed"] and record["parity"]["samples"] == 4
+    assert len(list((tmp_path / "cache" / "models" / "proposal_net").glob("*/manifest.json"))) == 1

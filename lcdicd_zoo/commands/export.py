@@ -30,7 +30,7 @@ from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
 from lcdicd_zoo.export.onnx_io import export_graph, require_runtime
-from lcdicd_zoo.proposals import proposal_boxes
+from lcdicd_zoo.proposals import prepare_proposal, proposal_boxes
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.store import read_manifest
 from lcdicd_zoo.training import find_or_fit
@@ -70,7 +70,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         cache_dir=cfg.cache_dir,
         on_mismatch=str(cfg.cache_on_mismatch),
     )
-    samples = pick_samples(bench, _build(cfg.proposal, "proposal"), int(cfg.export.n_samples))
+    proposal = _build(cfg.proposal, "proposal")
+    prepare_proposal(proposal, bench, context)  # detector: its network from the cache, or trained now
+    samples = pick_samples(bench, proposal, int(cfg.export.n_samples))
     graphs, source = _graphs(cfg, name, bench, context, samples)
     out.mkdir(parents=True, exist_ok=True)
     records = [export_graph(g, out, int(cfg.export.opset), float(cfg.export.atol)) for g in graphs]

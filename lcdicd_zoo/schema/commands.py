@@ -220,6 +220,7 @@ class ExportConfig(Common):
     generic_ae: Component
     bow_vocab: Component  # feature=bow's vocabulary (export refuses feature=bow itself)
     place_net: Component  # feature=place_net's network (conf/model/place_net.yaml)
+    proposal_net: Component  # proposal=detector's network (conf/model/proposal_net.yaml)
     proposal: Component
     export: ExportKeys
     feature: Component | None = None  # feature=<name>: export that extractor instead of the model
