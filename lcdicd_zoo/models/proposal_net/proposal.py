@@ -53,7 +53,7 @@ class DetectorProposals:
     model: Any = None  # the ProposalNetTrainable (``${proposal_net}``): its net's shape and cache entry
     architecture: str = OWN  # proposal_net, or a torchvision.models.detection builder name
     weights: str | None = None  # null: proposal_net trained on the train role; a state-dict path; DEFAULT
-    score_threshold: float = 0.3  # detections scoring below this are dropped
+    score_threshold: float = 0.02  # detections scoring below this are dropped (conf/proposal/detector.yaml)
     top_k: int = 20  # most detection boxes per image (after NMS), best first
     nms_iou: float = 0.5  # a box overlapping a better one by more IoU than this is dropped
     candidates: int = 100  # heat-map peaks decoded per image before the threshold (proposal_net)
