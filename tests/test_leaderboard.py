@@ -143,3 +143,40 @@ def test_reuse_takes_the_other_cards_rows_from_a_previous_run(tmp_path: Path) ->
         merge_previous(other, prev, ["a", "b"])
     with pytest.raises(ConfigError, match="does not exist"):
         merge_previous(_run({"b": 20}), tmp_path / "none.json", ["b"])
+
+
+def test_two_cards_can_run_one_method_in_two_configurations(tmp_path: Path) -> None:
+    """A card whose ``Models[0].Method`` names another card's method (as ``lcdicd_best`` runs
+    ``lcdicd``) gets its own row, keyed by its card name: here ``random_twice`` runs ``random`` from
+    the same experiment, so both rows exist and are equal; a card whose ``Name`` is not its folder is
+    refused."""
+    import yaml
+
+    from lcdicd_zoo.errors import UserError
+
+    root = tmp_path / "baselines"
+    shutil.copytree(ROOT / "baselines", root)
+    meta = yaml.safe_load((root / "random" / "metafile.yml").read_text())
+    meta["Models"][0].update({"Name": "random_twice", "Method": "random"})
+    (root / "random_twice").mkdir()
+    (root / "random_twice" / "metafile.yml").write_text(yaml.safe_dump(meta))
+    (root / "random_twice" / "README.md").write_text("# random_twice\n")
+    out = tmp_path / "out"
+    r = subprocess.run(
+        [sys.executable, "-m", "lcdicd_zoo", "leaderboard", f"leaderboard.root={root}",
+         "leaderboard.cards=[random,random_twice]", "leaderboard.settings=[gt_viewpoint]",
+         "data=synthetic_tiny", "eval.db_size=all", "eval.max_queries=4", "eval.progress=false",
+         "eval.n_overlays=0", f"hydra.run.dir={out}"],
+        cwd=tmp_path, env={**os.environ, "LCDICD_ZOO_CACHE": str(tmp_path / "cache")},
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr[-3000:]
+    run = json.loads((out / "gt_viewpoint" / "metrics.json").read_text())
+    assert sorted(run["methods"]) == ["random", "random_twice"]
+    twice, once = run["methods"]["random_twice"]["topx"], run["methods"]["random"]["topx"]
+    assert twice["accuracy"] == once["accuracy"]
+    assert run["config"]["method"]["random_twice"] == run["config"]["method"]["random"]
+    meta["Models"][0]["Name"] = "elsewhere"
+    (root / "random_twice" / "metafile.yml").write_text(yaml.safe_dump(meta))
+    with pytest.raises(UserError, match=r"random_twice/metafile.yml: Models\[0\].Name must be"):
+        load_cards(root)

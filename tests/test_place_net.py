@@ -153,6 +153,26 @@ def test_the_configs_compose_and_are_checked() -> None:
         validate("eval", compose("eval", ["+place_net.nope=1"]))
 
 
+def test_place_net_learns_from_detector_boxes(tmp_path: Path, monkeypatch) -> None:
+    """feature=place_net with proposal=detector: place_net's crops are the detector's boxes, so its
+    fit prepares the detector first (trains proposal_net into the cache); it failed with "prepare()
+    first" before. One cached entry of each network."""
+    from lcdicd_zoo.commands.eval import run as run_eval
+
+    monkeypatch.setenv("LCDICD_ZOO_CACHE", str(tmp_path / "cache"))
+    tiny_detector = ["proposal=detector", "proposal_net.max_epochs=1", "proposal_net.batch_size=4",
+                     "proposal_net.module.net.channels=[8,8]", "proposal_net.module.net.head_channels=8",
+                     "proposal_net.module.net.input_size=[32,48]"]  # fmt: skip
+    cfg = compose("eval", ["data=synthetic_tiny", "eval.db_size=all", "eval.max_queries=2",
+                           "eval.n_overlays=0", "eval.progress=false", "trainer.enable_progress_bar=false",
+                           "methods=[lcdicd]", "feature=place_net", *SMALL, *tiny_detector,
+                           f"output_dir={tmp_path / 'run'}"])  # fmt: skip
+    m = run_eval(cfg)["methods"]["lcdicd"]
+    assert m["topx"]["n_queries"] == 2
+    for model in ("place_net", "proposal_net"):
+        assert len(list((tmp_path / "cache" / "models" / model).glob("*/manifest.json"))) == 1, model
+
+
 @pytest.mark.parametrize("setting", ["simultaneous", "gt_viewpoint"])
 def test_lcdicd_runs_with_feature_place_net(setting: str, tmp_path: Path, monkeypatch) -> None:
     """The method smoke test's run (tests/test_methods_smoke.py) with feature=place_net."""

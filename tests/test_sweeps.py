@@ -132,3 +132,20 @@ def test_every_arm_changes_at_most_one_axis_of_the_paper_config():
         assert seen[g] == options, (g, options - seen[g])
     swept = compose("eval", ["+experiment=ablation"], return_hydra_config=True)
     assert sorted(str(swept.hydra.sweeper.params["+ablation_arm"]).split(",")) == arms
+
+
+def test_stage2_crosses_two_real_options_per_axis():
+    """``+experiment=ablation_best`` sweeps two options of each axis (2^4 = 16 combinations), each an
+    existing config-group option, never the oracle ``proposal=gt``; and the best configuration's card
+    (``zoo_lcdicd_best``) is one of those combinations."""
+    cfg = compose("eval", ["+experiment=ablation_best"], return_hydra_config=True)
+    params = {k: str(v).split(",") for k, v in cfg.hydra.sweeper.params.items()}
+    assert sorted(params) == sorted(PAPER)
+    for group, options in params.items():
+        assert len(options) == len(set(options)) == 2, (group, options)
+        for opt in options:
+            assert (Path(config_dir()) / group / f"{opt}.yaml").is_file(), (group, opt)
+    assert "gt" not in params["proposal"]
+    best = compose("eval", ["+experiment=zoo_lcdicd_best"], return_hydra_config=True).hydra.runtime.choices
+    for group, options in params.items():
+        assert best[group] in options, (group, best[group], options)

@@ -25,7 +25,7 @@ def test_every_card_is_listed() -> None:
 @pytest.mark.parametrize("card", CARDS, ids=lambda c: c.name)
 def test_card_config_composes_and_runs_its_method(card) -> None:
     cfg = compose("eval", [f"+experiment={card.experiment}"])
-    assert card.model["Name"] in cfg.methods and card.model["Name"] in cfg.method
+    assert card.method in cfg.methods and card.method in cfg.method
     assert (ROOT / card.model["Config"]).is_file()
     assert RESULTS_START in (card.folder / "README.md").read_text()
 
@@ -69,7 +69,8 @@ def test_a_sweep_card_is_left_to_its_sweep(tmp_path: Path) -> None:
     """A metafile with ``Sweep:`` (Table A's card) is neither rerun by ``zoo`` nor in the leaderboard."""
     for name, extra in (("plain", {}), ("table", {"Sweep": "paper_table_a"})):
         (tmp_path / name).mkdir()
-        meta = {**extra, "Models": [{"Name": "ae_baseline", "Config": f"conf/experiment/zoo_{name}.yaml"}]}
+        meta = {**extra, "Models": [{"Name": name, "Method": "ae_baseline",
+                                     "Config": f"conf/experiment/zoo_{name}.yaml"}]}  # fmt: skip
         (tmp_path / name / "metafile.yml").write_text(yaml.safe_dump(meta))
     assert [c.name for c in load_cards(tmp_path)] == ["plain"]
     assert "table_a" not in {c.name for c in CARDS}

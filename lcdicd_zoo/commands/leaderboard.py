@@ -57,7 +57,7 @@ def card_methods(cards: list[Card], overrides: list[str]) -> dict[str, dict[str,
     nodes = {}
     for card in cards:
         cfg = compose_eval([f"+experiment={card.experiment}", *overrides])
-        name = card.model["Name"]
+        name = card.method
         if name not in cfg.method:
             raise ConfigError(
                 f"{card.folder / 'metafile.yml'}: method {name!r} is not configured by {card.experiment}"
@@ -85,7 +85,7 @@ def write_cards(cards: list[Card], runs: list[dict[str, Any]], command: str) -> 
     """Each card's results from the leaderboard's runs (one Results entry per setting); its run time is
     its own method's (prepare + image loading + predict + protocol, summed over the settings)."""
     for card in cards:
-        name = card.model["Name"]
+        name = card.name  # the run's methods are keyed by card
         keys = ("prepare_s", "image_load_s", "predict_s", "protocol_s")
         seconds = sum(float(r["methods"][name]["timings"].get(k, 0.0)) for r in runs for k in keys)
         update_card(card, runs, command, seconds)
@@ -140,7 +140,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             run_cfg.output_dir = str(out / setting)
         runs[setting] = run_eval(run_cfg)
         if reuse:  # the other cards' rows from an earlier run on the same queries
-            names = [c.model["Name"] for c in every]
+            names = [c.name for c in every]
             runs[setting] = merge_previous(runs[setting], Path(reuse) / setting / "metrics.json", names)
     by_name = {c.name: c for c in every}
     tables = [leaderboard_table(runs[s], by_name, sort_by) for s in settings]

@@ -19,7 +19,8 @@ def run(cfg: DictConfig) -> list[str]:
     cards = load_cards(root, names)
     for card in cards:
         metrics = run_card(card, overrides, Path(cfg.output_dir) / card.name)
-        update_card(card, [metrics], " ".join(eval_command(card, overrides)), float(metrics["eval_s"]))
+        command = " ".join(eval_command(card, overrides))
+        update_card(card, [metrics], command, float(metrics["eval_s"]), key=card.method)
         print(f"{card.name}: {card.folder / 'metafile.yml'} updated")
     print(
         f"index: `python -m lcdicd_zoo leaderboard` rewrites {root / 'README.md'} from one run of all cards"

@@ -42,6 +42,12 @@ class Card:
         return self.meta["Models"][0]
 
     @property
+    def method(self) -> str:
+        """The method config the card runs (``method.<name>``): ``Models[0].Method``, else its ``Name``.
+        Two cards can run one method in two configurations (``lcdicd`` and ``lcdicd_best``)."""
+        return str(self.model.get("Method", self.model["Name"]))
+
+    @property
     def experiment(self) -> str:
         """The experiment name of ``Config: conf/experiment/<name>.yaml``."""
         config = str(self.model["Config"])
@@ -63,6 +69,11 @@ def load_cards(root: Path, names: list[str] | None = None) -> list[Card]:
             raise UserError(f"{meta_path}: expected a model-index file with a non-empty 'Models' list")
         if meta.get("Sweep"):  # a sweep card (Table A): written from its sweep's table, not rerun here
             continue
+        if meta["Models"][0].get("Name") != meta_path.parent.name:
+            raise UserError(
+                f"{meta_path}: Models[0].Name must be the card's folder name {meta_path.parent.name!r} "
+                f"(got {meta['Models'][0].get('Name')!r}; `Method:` names the method config it runs)"
+            )
         cards.append(Card(meta_path.parent.name, meta_path.parent, meta))
     if names is not None:
         known = {c.name for c in cards}
@@ -119,13 +130,16 @@ def _results_entry(metrics: Mapping[str, Any], name: str) -> dict[str, Any]:
     }
 
 
-def update_card(card: Card, runs: Sequence[Mapping[str, Any]], command: str, run_time_s: float) -> None:
+def update_card(
+    card: Card, runs: Sequence[Mapping[str, Any]], command: str, run_time_s: float, key: str | None = None
+) -> None:
     """Rewrite the card's metafile Results / Metadata and README results block from eval runs.
 
-    ``runs``: the ``metrics.json`` of each run holding the card's method (``zoo``: the card's own run;
-    ``leaderboard``: one per setting), one Results entry each; ``command`` reproduces them.
+    ``runs``: the ``metrics.json`` of each run holding the card's method under ``key`` (``zoo``: the
+    card's own run, key :attr:`Card.method`; ``leaderboard``: one per setting, key the card's name),
+    one Results entry each; ``command`` reproduces them.
     """
-    name = card.model["Name"]
+    name = card.name if key is None else key
     for metrics in runs:
         if name not in metrics["methods"]:
             raise UserError(

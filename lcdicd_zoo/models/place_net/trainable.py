@@ -21,6 +21,7 @@ from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
 from lcdicd_zoo.models.place_net.crops import Augment, PlaceCrops, collate_classes
 from lcdicd_zoo.models.place_net.lightning_model import PlaceNetModule
 from lcdicd_zoo.models.place_net.torch_model import PlaceNet
+from lcdicd_zoo.proposals import prepare_proposal
 from lcdicd_zoo.training import fit
 from lcdicd_zoo.training.cache import read_manifest
 
@@ -71,7 +72,9 @@ class PlaceNetTrainable:
         self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
     ) -> dict[str, Any] | None:
         L.seed_everything(context.seed, workers=True)
-        data = PlaceCrops(bench, instantiate(self.proposal), self.input_size, self.augment)
+        proposal = instantiate(self.proposal)
+        prepare_proposal(proposal, bench, context)  # detector: its network loaded or trained first
+        data = PlaceCrops(bench, proposal, self.input_size, self.augment)
         loader = DataLoader(
             data,
             batch_size=self.batch_classes,

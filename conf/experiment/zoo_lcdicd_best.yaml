@@ -1,0 +1,16 @@
+# @package _global_
+# Zoo card baselines/lcdicd_best: the best LCD-ICD configuration of the designed ablation, chosen on
+# another world (stage 2 on data.generator.seed=1, by mean top-X over every X and both thresholds) and
+# reported here on the default synthetic benchmark, simultaneous setting (N = 100, Y = 10).
+#   python -m lcdicd_zoo eval +experiment=zoo_lcdicd_best
+# Trains what it uses on the benchmark's train role when the cache has none: place_net (the feature)
+# and proposal_net (the detector's network).
+defaults:
+  - override /data: synthetic
+  - override /proposal: detector
+  - override /feature: place_net
+  - override /fusion: harmonic
+  - override /pooling: min
+  - override /index: exact   # bit-identical to index=dense (README, "Index backends"), faster with many parts
+
+methods: [lcdicd]
