@@ -11,7 +11,8 @@ ceiling) the boxes are computed as LCD-ICD computes them (``proposal_boxes``), a
 changed object counts as found when one of the image's boxes overlaps it at IoU >= ``--iou``. Two
 budgets of ``--max-boxes`` boxes per image: ``+grid5`` keeps grid5's six fixed boxes and the method's
 first ``max-boxes`` boxes after them (every method here lists grid5 first, then its own boxes, best
-first), ``total`` the first ``max-boxes`` boxes counting grid5's six. Also printed: the mean number of
+first), ``total`` the first ``max-boxes`` boxes counting grid5's six, and the first budget's recall per
+change kind (a query's boxes cannot show a ``disappeared`` object). Also printed: the mean number of
 boxes per image (all of them, uncapped) and the milliseconds per image (the ``boxes`` call alone, the
 image already decoded; ``detector``'s one-off prepare, which may train proposal_net, is not counted
 and is printed apart). ``uptime`` is printed before and after: the CPU may be shared.
@@ -78,6 +79,7 @@ def main() -> None:
             prepare_proposal(proposal, bench, context)
             prepare_s = time.perf_counter() - t0
             found_extra = found_total = 0
+            by_kind: dict[str, list[int]] = {}  # change kind -> [found (grid5 + max-boxes), objects]
             n_boxes, seconds = 0, 0.0
             for q in queries:
                 anns = bench.annotations_of(q.id)
@@ -92,9 +94,13 @@ def main() -> None:
                     (boxes[: GRID5 + args.max_boxes], "extra"),
                     (boxes[: args.max_boxes], "total"),
                 ):
-                    hit = int((box_iou(gt, kept).amax(dim=1) >= args.iou).sum())
+                    hits = box_iou(gt, kept).amax(dim=1) >= args.iou
+                    hit = int(hits.sum())
                     if counter == "extra":
                         found_extra += hit
+                        for a, h in zip(anns, hits.tolist(), strict=True):
+                            tally = by_kind.setdefault(str(a.change), [0, 0])
+                            tally[0], tally[1] = tally[0] + int(h), tally[1] + 1
                     else:
                         found_total += hit
             rows.append(
@@ -105,6 +111,7 @@ def main() -> None:
                     n_boxes / len(queries),
                     1000 * seconds / len(queries),
                     prepare_s,
+                    by_kind,
                 )
             )
     if unused:
@@ -113,12 +120,21 @@ def main() -> None:
     print(f"| proposal | recall@IoU{args.iou:g}, grid5 + {k} [%] | recall@IoU{args.iou:g}, {k} in all [%] "
           "| boxes / image | ms / image | prepare [s] |")  # fmt: skip
     print("| --- | --- | --- | --- | --- | --- |")
-    for name, fe, ft, nb, ms, ps in rows:
+    for name, fe, ft, nb, ms, ps, _ in rows:
         label = f"{name} (oracle)" if name == "gt" else name
         print(
             f"| {label} | {100 * fe / n_objects:.1f} | {100 * ft / n_objects:.1f} | {nb:.1f} | {ms:.1f} "
             f"| {ps:.1f} |"
         )
+    # a box drawn on the query cannot hold an object the query no longer shows (`disappeared`)
+    kinds = sorted({kind for *_, by_kind in rows for kind in by_kind})
+    print(f"\nrecall@IoU{args.iou:g}, grid5 + {k}, per change kind [%] (objects):")
+    print("| proposal | " + " | ".join(kinds) + " |")
+    print("| --- |" + " --- |" * len(kinds))
+    for name, *_, by_kind in rows:
+        cells = [f"{100 * by_kind[c][0] / by_kind[c][1]:.1f} ({by_kind[c][1]})" if c in by_kind else "-"
+                 for c in kinds]  # fmt: skip
+        print(f"| {name} | " + " | ".join(cells) + " |")
     print(f"\nuptime: {os.popen('uptime').read().strip()}")
 
 
