@@ -9,7 +9,7 @@ defaults:
   - override /data: synthetic
   - override /proposal: detector
   - override /feature: place_net
-  - override /fusion: harmonic
+  - override /fusion: max
   - override /pooling: min
   - override /index: exact   # bit-identical to index=dense (README, "Index backends"), faster with many parts
 
