@@ -154,8 +154,8 @@ def test_two_cards_can_run_one_method_in_two_configurations(tmp_path: Path) -> N
 
     from lcdicd_zoo.errors import UserError
 
-    root = tmp_path / "baselines"
-    shutil.copytree(ROOT / "baselines", root)
+    root = tmp_path / "baselines"  # two cards only: a reuse needs every card's row
+    shutil.copytree(ROOT / "baselines" / "random", root / "random")
     meta = yaml.safe_load((root / "random" / "metafile.yml").read_text())
     meta["Models"][0].update({"Name": "random_twice", "Method": "random"})
     (root / "random_twice").mkdir()
@@ -176,6 +176,19 @@ def test_two_cards_can_run_one_method_in_two_configurations(tmp_path: Path) -> N
     twice, once = run["methods"]["random_twice"]["topx"], run["methods"]["random"]["topx"]
     assert twice["accuracy"] == once["accuracy"]
     assert run["config"]["method"]["random_twice"] == run["config"]["method"]["random"]
+    again = tmp_path / "again"  # random_twice alone, random's row from the run above
+    r = subprocess.run(
+        [sys.executable, "-m", "lcdicd_zoo", "leaderboard", f"leaderboard.root={root}",
+         "leaderboard.cards=[random_twice]", "leaderboard.settings=[gt_viewpoint]",
+         f"leaderboard.reuse={out}", "data=synthetic_tiny", "eval.db_size=all", "eval.max_queries=4",
+         "eval.progress=false", "eval.n_overlays=0", f"hydra.run.dir={again}"],
+        cwd=tmp_path, env={**os.environ, "LCDICD_ZOO_CACHE": str(tmp_path / "cache")},
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr[-3000:]
+    merged = json.loads((again / "gt_viewpoint" / "metrics.json").read_text())  # reusable in turn
+    assert sorted(merged["methods"]) == ["random", "random_twice"]
+    assert merged["reused"]["methods"] == ["random"]
     meta["Models"][0]["Name"] = "elsewhere"
     (root / "random_twice" / "metafile.yml").write_text(yaml.safe_dump(meta))
     with pytest.raises(UserError, match=r"random_twice/metafile.yml: Models\[0\].Name must be"):

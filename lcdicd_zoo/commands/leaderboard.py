@@ -23,6 +23,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from lcdicd_zoo.commands.eval import run as run_eval
 from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.evaluation.run_metrics import write_metrics
 from lcdicd_zoo.zoo import Card, load_cards, update_card
 from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, write_index
 
@@ -142,6 +143,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         if reuse:  # the other cards' rows from an earlier run on the same queries
             names = [c.name for c in every]
             runs[setting] = merge_previous(runs[setting], Path(reuse) / setting / "metrics.json", names)
+            # this run's folder then holds every row, so a later leaderboard.reuse of it keeps them all
+            write_metrics(runs[setting], out / setting / "metrics.json")
     by_name = {c.name: c for c in every}
     tables = [leaderboard_table(runs[s], by_name, sort_by) for s in settings]
     (out / "leaderboard.md").write_text("\n\n".join(t.to_markdown() for t in tables) + "\n", encoding="utf-8")
