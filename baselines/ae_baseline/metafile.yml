@@ -13,10 +13,10 @@ Models:
   Config: conf/experiment/zoo_ae_baseline.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 9.7
-    Prepare time (s): 0.1
-    Predict time (ms/query): 13.13
-    Command: python -m lcdicd_zoo leaderboard
+    Run time (s): 404.5
+    Prepare time (s): 361.23
+    Predict time (ms/query): 143.67
+    Command: python -m lcdicd_zoo leaderboard trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
