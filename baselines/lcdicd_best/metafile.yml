@@ -16,9 +16,9 @@ Models:
   Config: conf/experiment/zoo_lcdicd_best.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 13.3
-    Prepare time (s): 0.05
-    Predict time (ms/query): 22.12
+    Run time (s): 22.0
+    Prepare time (s): 8.86
+    Predict time (ms/query): 20.82
     Command: python -m lcdicd_zoo leaderboard trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
@@ -34,19 +34,19 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 10.084
+      top-5% cov>=50%: 9.0336
       top-5% cov>=25%: 18.2773
-      top-10% cov>=50%: 21.2185
-      top-10% cov>=25%: 34.0336
-      top-15% cov>=50%: 32.1429
-      top-15% cov>=25%: 47.479
-      top-20% cov>=50%: 41.1765
-      top-20% cov>=25%: 57.3529
-      LCD recall@1: 46.25
-      LCD recall@5: 75.0
-      LCD recall@10: 86.25
-      pixel AUROC: 0.6519
-      pixel AP: 0.1413
+      top-10% cov>=50%: 18.0672
+      top-10% cov>=25%: 31.7227
+      top-15% cov>=50%: 28.9916
+      top-15% cov>=25%: 42.0168
+      top-20% cov>=50%: 37.8151
+      top-20% cov>=25%: 52.1008
+      LCD recall@1: 54.1667
+      LCD recall@5: 79.1667
+      LCD recall@10: 87.9167
+      pixel AUROC: 0.6408
+      pixel AP: 0.13
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:
@@ -56,13 +56,13 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 8.8235
-      top-5% cov>=25%: 15.7563
-      top-10% cov>=50%: 19.3277
-      top-10% cov>=25%: 30.6723
-      top-15% cov>=50%: 29.6218
-      top-15% cov>=25%: 42.2269
-      top-20% cov>=50%: 38.0252
-      top-20% cov>=25%: 51.6807
-      pixel AUROC: 0.6622
-      pixel AP: 0.1484
+      top-5% cov>=50%: 6.9328
+      top-5% cov>=25%: 14.0756
+      top-10% cov>=50%: 14.7059
+      top-10% cov>=25%: 25.2101
+      top-15% cov>=50%: 24.7899
+      top-15% cov>=25%: 36.5546
+      top-20% cov>=50%: 33.6134
+      top-20% cov>=25%: 46.2185
+      pixel AUROC: 0.6439
+      pixel AP: 0.1312
