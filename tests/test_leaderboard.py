@@ -124,7 +124,9 @@ def _run(methods: dict, setting: str = "simultaneous") -> dict:
 
 
 def test_reuse_takes_the_other_cards_rows_from_a_previous_run(tmp_path: Path) -> None:
-    """Rerun `b` alone: `a` and `c` come from the previous run, `b` from this one, in card order."""
+    """Rerun `b` alone: `a` and `c` come from the previous run, `b` from this one, in card order; each
+    reused row's origin is the previous run's folder. Then rerun `c` reusing that merged run: `a` keeps
+    its first origin, `b` comes from the merged run, `c` from the new one."""
     from lcdicd_zoo.commands.leaderboard import merge_previous
     from lcdicd_zoo.errors import ConfigError
 
@@ -132,7 +134,14 @@ def test_reuse_takes_the_other_cards_rows_from_a_previous_run(tmp_path: Path) ->
     prev.write_text(json.dumps(_run({"a": 1, "b": 2, "c": 3})), encoding="utf-8")
     merged = merge_previous(_run({"b": 20}), prev, ["a", "b", "c"])
     assert merged["methods"] == {"a": {"value": 1}, "b": {"value": 20}, "c": {"value": 3}}
-    assert merged["reused"] == {"from": str(prev), "methods": ["a", "c"]}
+    assert merged["reused"] == {"from": str(prev), "methods": ["a", "c"],
+                                "origin": {"a": str(tmp_path), "c": str(tmp_path)}}  # fmt: skip
+    later = tmp_path / "later"  # a rerun of c reusing that merged run: a keeps its first origin
+    later.mkdir()
+    (later / "metrics.json").write_text(json.dumps(merged), encoding="utf-8")
+    again = merge_previous(_run({"c": 30}), later / "metrics.json", ["a", "b", "c"])
+    assert again["methods"] == {"a": {"value": 1}, "b": {"value": 20}, "c": {"value": 30}}
+    assert again["reused"]["origin"] == {"a": str(tmp_path), "b": str(later)}
     with pytest.raises(ConfigError, match="has no results of"):
         merge_previous(_run({"b": 20}), prev, ["a", "b", "d"])
     with pytest.raises(ConfigError, match="its protocol differs"):

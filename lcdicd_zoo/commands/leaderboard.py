@@ -116,7 +116,10 @@ def merge_previous(run: dict[str, Any], previous: Path, keep: list[str]) -> dict
         raise ConfigError(f"leaderboard.reuse: {previous} has no results of {missing}")
     methods = {n: run["methods"][n] if n in run["methods"] else old["methods"][n] for n in keep}
     merged = {**run, "methods": methods}
-    merged["reused"] = {"from": str(previous), "methods": [n for n in keep if n not in run["methods"]]}
+    reused = [n for n in keep if n not in run["methods"]]
+    earlier = (old.get("reused") or {}).get("origin", {})  # the previous run reused rows in turn
+    origin = {n: earlier.get(n, str(previous.parent)) for n in reused}
+    merged["reused"] = {"from": str(previous), "methods": reused, "origin": origin}
     return merged
 
 
@@ -170,8 +173,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             rerun = ", ".join(c.name for c in cards)
             footer += (
                 f" Rerun with `leaderboard.cards=[{rerun}] leaderboard.reuse=<the previous run>`: "
-                f"{rerun} measured in this run ({seconds:.0f} s), every other row from the previous full "
-                "run on the same queries."
+                f"{rerun} measured in this run ({seconds:.0f} s), every other row from earlier runs on "
+                "the same queries (each setting's metrics.json names the run of each row under `reused`)."
             )
         linked = [leaderboard_table(runs[s], by_name, sort_by, links=True) for s in settings]
         print(f"index: {write_index(root, linked, 'leaderboard.png', footer)}")
