@@ -16,10 +16,10 @@ Models:
   Config: conf/experiment/zoo_lcdicd_best.yaml
   Metadata:
     Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 22.0
-    Prepare time (s): 8.86
-    Predict time (ms/query): 20.82
-    Command: python -m lcdicd_zoo leaderboard trainer.enable_progress_bar=false
+    Run time (s): 13.6
+    Prepare time (s): 0.06
+    Predict time (ms/query): 22.3
+    Command: python -m lcdicd_zoo leaderboard
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
