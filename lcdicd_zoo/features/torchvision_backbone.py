@@ -36,17 +36,20 @@ IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
 
 
-def _load_state_dict(path: Path) -> dict[str, torch.Tensor]:
+def read_state_dict(path: Path, what: str) -> dict[str, torch.Tensor]:
+    """The state dict in ``path`` (saved with ``torch.save``, bare or under ``state_dict``), read with
+    ``weights_only=True``; a missing, unreadable or non-dict file is a :class:`UserError` starting with
+    ``what`` (e.g. ``feature.weights=<path>``)."""
     if not path.is_file():
-        raise UserError(f"feature.weights={path}: no such file (a state dict saved with torch.save)")
+        raise UserError(f"{what}: no such file (a state dict saved with torch.save)")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's to fix
-        raise UserError(f"feature.weights={path}: not a readable torch state dict ({exc})") from None
+        raise UserError(f"{what}: not a readable torch state dict ({type(exc).__name__}: {exc})") from None
     if isinstance(payload, dict) and isinstance(payload.get("state_dict"), dict):
         payload = payload["state_dict"]
     if not isinstance(payload, dict):
-        raise UserError(f"feature.weights={path}: holds a {type(payload).__name__}, not a state dict")
+        raise UserError(f"{what}: holds a {type(payload).__name__}, not a state dict")
     return payload
 
 
@@ -136,7 +139,7 @@ class TorchvisionBackbone(FeatureExtractor):
             self.weights_id = f"random:{self.seed}"
         elif Path(self.weights).suffix or "/" in self.weights:
             path = Path(self.weights).expanduser()
-            state = _load_state_dict(path)
+            state = read_state_dict(path, f"feature.weights={path}")
             try:
                 model.load_state_dict(state, strict=True)
             except RuntimeError as exc:

@@ -33,7 +33,7 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.features.base import file_digest
-from lcdicd_zoo.features.torchvision_backbone import torchvision_weights
+from lcdicd_zoo.features.torchvision_backbone import read_state_dict, torchvision_weights
 from lcdicd_zoo.models.proposal_net.torch_model import ObjectnessNet, decode
 from lcdicd_zoo.models.proposal_net.trainable import WEIGHTS, ProposalNetTrainable
 from lcdicd_zoo.proposals.base import as_boxes, grid5_rows
@@ -120,8 +120,7 @@ class DetectorProposals:
         if _is_path(w):
             path = Path(w).expanduser()
             self._digest(path)
-            state = torch.load(path, map_location="cpu", weights_only=True)
-            state = state.get("state_dict", state) if isinstance(state, dict) else state
+            state = read_state_dict(path, f"proposal.weights={w}")
         else:
             state = torchvision_weights(self.architecture, w, key="proposal.weights")
         try:

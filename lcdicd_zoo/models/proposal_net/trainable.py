@@ -20,6 +20,7 @@ from lcdicd_zoo.data.datamodule import split_train_val
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.features.torchvision_backbone import read_state_dict
 from lcdicd_zoo.models.proposal_net.lightning_model import ProposalNet
 from lcdicd_zoo.models.proposal_net.torch_model import OUTPUT_STRIDE, ObjectnessNet
 from lcdicd_zoo.training import fit
@@ -172,16 +173,7 @@ class ProposalNetTrainable:
 
     def load_file(self, path: Path, what: str) -> ObjectnessNet:
         """A network of this config with the state dict in ``path`` (``{"state_dict": ...}`` or bare)."""
-        try:
-            payload = torch.load(path, map_location="cpu", weights_only=True)
-        except FileNotFoundError:
-            raise UserError(f"{what}: no such file (a state dict saved with torch.save)") from None
-        except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's to fix
-            raise UserError(f"{what}: not a readable torch state dict ({type(exc).__name__})") from None
-        if isinstance(payload, dict) and isinstance(payload.get("state_dict"), dict):
-            payload = payload["state_dict"]
-        if not isinstance(payload, dict):
-            raise UserError(f"{what}: holds a {type(payload).__name__}, not a state dict")
+        payload = read_state_dict(path, what)
         net = self.build_net()
         try:
             net.load_state_dict(payload, strict=True)
