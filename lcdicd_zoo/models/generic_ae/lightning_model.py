@@ -13,6 +13,7 @@ import torch.nn.functional as F
 
 from lcdicd_zoo.data.format_v1 import write_image
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
+from lcdicd_zoo.training.optim import lightning_optimizers
 
 
 class GenericAE(L.LightningModule):
@@ -78,13 +79,8 @@ class GenericAE(L.LightningModule):
         self._preview_batch = None
 
     def configure_optimizers(self):
-        opt = self.hparams.optimizer(params=self.net.parameters())
-        if self.hparams.scheduler is None:
-            return opt
-        scheduler = self.hparams.scheduler(optimizer=opt)
-        if self.hparams.scheduler_interval == "epoch":
-            return {"optimizer": opt, "lr_scheduler": scheduler}
-        return {"optimizer": opt, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
+        hp = self.hparams
+        return lightning_optimizers(self.net.parameters(), hp.optimizer, hp.scheduler, hp.scheduler_interval)
 
 
 def preview_grid(images: torch.Tensor, rows: int) -> np.ndarray:

@@ -9,6 +9,7 @@ import lightning as L
 import torch
 
 from lcdicd_zoo.models.place_net.torch_model import PlaceNet
+from lcdicd_zoo.training.optim import lightning_optimizers
 
 
 class PlaceNetModule(L.LightningModule):
@@ -44,7 +45,4 @@ class PlaceNetModule(L.LightningModule):
         return loss
 
     def configure_optimizers(self):
-        opt = self.hparams.optimizer(params=self.net.parameters())
-        if self.hparams.scheduler is None:
-            return opt
-        return {"optimizer": opt, "lr_scheduler": self.hparams.scheduler(optimizer=opt)}
+        return lightning_optimizers(self.net.parameters(), self.hparams.optimizer, self.hparams.scheduler)

@@ -10,6 +10,7 @@ import torch
 import torch.nn.functional as F
 
 from lcdicd_zoo.models.proposal_net.torch_model import ObjectnessNet
+from lcdicd_zoo.training.optim import lightning_optimizers
 
 
 def focal_loss(logits: torch.Tensor, target: torch.Tensor, n_objects: torch.Tensor) -> torch.Tensor:
@@ -68,7 +69,4 @@ class ProposalNet(L.LightningModule):
         return loss
 
     def configure_optimizers(self):
-        opt = self.hparams.optimizer(params=self.net.parameters())
-        if self.hparams.scheduler is None:
-            return opt
-        return {"optimizer": opt, "lr_scheduler": self.hparams.scheduler(optimizer=opt)}
+        return lightning_optimizers(self.net.parameters(), self.hparams.optimizer, self.hparams.scheduler)
