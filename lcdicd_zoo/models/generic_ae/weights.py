@@ -8,8 +8,8 @@ from typing import Any
 
 import torch
 
-from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
+from lcdicd_zoo.training.weights import load_network_file
 
 
 def export_weights(net: ConvAutoencoder, path: Path, extra: dict | None = None) -> Path:
@@ -22,15 +22,7 @@ def export_weights(net: ConvAutoencoder, path: Path, extra: dict | None = None) 
 
 def load_network(path: Path, map_location: str = "cpu") -> ConvAutoencoder:
     """The :class:`ConvAutoencoder` saved by :func:`export_weights` (weights_only: no code is unpickled)."""
-    if not Path(path).is_file():
-        raise UserError(f"{path}: no trained weights there")
-    try:
-        payload = torch.load(path, map_location=map_location, weights_only=True)
-        net = ConvAutoencoder(**payload["network"])
-        net.load_state_dict(payload["state_dict"])
-    except Exception as exc:  # noqa: BLE001 - any unreadable file is the same user-facing fault
-        raise UserError(f"{path}: not a readable weights file ({type(exc).__name__}: {exc})") from exc
-    return net.eval()
+    return load_network_file(ConvAutoencoder, path, map_location)
 
 
 def _plain(value: Any) -> Any:

@@ -16,7 +16,6 @@ from torch.utils.data import DataLoader
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
-from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
 from lcdicd_zoo.models.place_net.crops import Augment, PlaceCrops, collate_classes
 from lcdicd_zoo.models.place_net.lightning_model import PlaceNetModule
@@ -24,6 +23,7 @@ from lcdicd_zoo.models.place_net.torch_model import PlaceNet
 from lcdicd_zoo.proposals import prepare_proposal
 from lcdicd_zoo.training import fit
 from lcdicd_zoo.training.cache import read_manifest
+from lcdicd_zoo.training.weights import load_network_file
 
 log = logging.getLogger(__name__)
 
@@ -135,12 +135,4 @@ def export_weights(net: PlaceNet, path: Path) -> Path:
 
 def load_network(path: Path, map_location: str = "cpu") -> PlaceNet:
     """The :class:`PlaceNet` saved by :func:`export_weights`, in eval mode (no code is unpickled)."""
-    if not Path(path).is_file():
-        raise UserError(f"{path}: no trained weights there")
-    try:
-        payload = torch.load(path, map_location=map_location, weights_only=True)
-        net = PlaceNet(**payload["network"])
-        net.load_state_dict(payload["state_dict"])
-    except Exception as exc:  # noqa: BLE001 - any unreadable file is the same user-facing fault
-        raise UserError(f"{path}: not a readable weights file ({type(exc).__name__}: {exc})") from exc
-    return net.eval()
+    return load_network_file(PlaceNet, path, map_location)
