@@ -11,7 +11,7 @@
 # line (ablation_best.txt prints them).
 defaults:
   - override /data: synthetic
-  - override /index: exact   # bit-identical to index=dense (README, "Index backends"), faster with many parts
+  - override /index: exact   # bit-identical to index=dense (docs/architecture.md §6.13), faster with many parts
 
 methods: [lcdicd]
 

@@ -12,7 +12,7 @@ defaults:
   - override /feature: place_net
   - override /fusion: max
   - override /pooling: min
-  - override /index: exact   # bit-identical to index=dense (README, "Index backends"), faster with many parts
+  - override /index: exact   # bit-identical to index=dense (docs/architecture.md §6.13), faster with many parts
 
 methods: [lcdicd]
 
