@@ -13,6 +13,9 @@ defaults:
   - model@bow_vocab: bow_vocab       # bow_vocab.* (conf/model/bow_vocab.yaml): feature=bow's vocabulary, the same config `train model=bow_vocab` fits
   - model@proposal_net: proposal_net # proposal_net.* (conf/model/proposal_net.yaml): proposal=detector's network, the same config `train model=proposal_net` fits
   - model@place_net: place_net       # place_net.* (conf/model/place_net.yaml): feature=place_net's network, the same config `train model=place_net` fits
+  - model@fc_siam_diff: fc_siam_diff # fc_siam_diff.* (conf/model/fc_siam_diff.yaml): method=fc_siam_diff's network, the same config `train model=fc_siam_diff` fits
+  - model@fc_siam_conc: fc_siam_conc # fc_siam_conc.* (conf/model/fc_siam_conc.yaml): method=fc_siam_conc's network
+  - model@siam_resnet: siam_resnet   # siam_resnet.* (conf/model/siam_resnet.yaml): method=siam_resnet's network
   - proposal: grid5          # LCD-ICD components: proposal/ (grid5, full, dense, regions, detector, gt = an oracle)
   - feature: generic_ae      # feature/ (generic_ae, thumbnail, hog, colour_hist, bow, place_net, torchvision)
   - fusion: harmonic         # fusion/ (harmonic, arithmetic, geometric, min, max, median, rrf, isr, borda, combsum, combmnz)
@@ -31,6 +34,9 @@ defaults:
   - method@method.pca_kmeans: pca_kmeans
   - method@method.feature_diff: feature_diff
   - method@method.patch_knn: patch_knn
+  - method@method.fc_siam_diff: fc_siam_diff  # the siamese networks, trained on the train pairs (format 1.3)
+  - method@method.fc_siam_conc: fc_siam_conc
+  - method@method.siam_resnet: siam_resnet
   - _self_
 
 methods: [lcdicd, ae_baseline, random, oracle]  # the methods to run, in table order (method.* entries above; `python -m lcdicd_zoo leaderboard` runs every card)

@@ -9,6 +9,9 @@ defaults:
   - model@ae_baseline: ae_baseline   # ae_baseline.*
   - model@bow_vocab: bow_vocab       # bow_vocab.* (feature=bow's vocabulary)
   - model@proposal_net: proposal_net # proposal_net.* (proposal=detector's network)
+  - model@fc_siam_diff: fc_siam_diff # fc_siam_diff.* (method=fc_siam_diff's network; on your own map: fc_siam_diff.checkpoint=<exported folder>)
+  - model@fc_siam_conc: fc_siam_conc # fc_siam_conc.*
+  - model@siam_resnet: siam_resnet   # siam_resnet.*
   - proposal: grid5          # LCD-ICD's components, as in eval
   - feature: generic_ae
   - fusion: harmonic

@@ -5,6 +5,7 @@
 #   python -m lcdicd_zoo train model=bow_vocab                        # feature=bow's visual vocabulary (train images, k-means)
 #   python -m lcdicd_zoo train model=proposal_net                     # proposal=detector's network (train images' object boxes)
 #   python -m lcdicd_zoo train model=place_net                        # feature=place_net's network (train images' crops, metric learning)
+#   python -m lcdicd_zoo train model=fc_siam_diff                     # method=fc_siam_diff's network (train pairs' change masks); fc_siam_conc, siam_resnet alike
 defaults:
   - common                   # seed, output_dir, hydra run / sweep folders
   - data: synthetic          # the benchmark whose train (generic AE) or map (baseline) images are used

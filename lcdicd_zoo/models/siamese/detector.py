@@ -1,0 +1,63 @@
+"""``method=fc_siam_diff`` / ``fc_siam_conc`` / ``siam_resnet``: a trained siamese network as a
+reference-based change detector (architecture §6.14).
+
+The references come from the shared retrieval step in the simultaneous setting and are the GT
+reference in the gt_viewpoint setting (:class:`~lcdicd_zoo.models.reference.detector.ReferenceDetector`);
+each (query, reference) pair is resized to the network's ``input_size``, the change probability
+(sigmoid of the logits) resized back to the query's pixels is the pair's LoC, and the pairs' maps are
+pooled pixel-wise. ``prepare`` takes the network from ``<model>.checkpoint``, else the model cache for
+this benchmark and config, else trains it on the train pairs (unless ``eval.train_missing=false``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor
+
+from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.models.reference.detector import ReferenceDetector
+from lcdicd_zoo.models.reference.registration import HomographyRegistration
+from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval
+from lcdicd_zoo.models.siamese.data import resize_image
+from lcdicd_zoo.models.siamese.trainable import SiameseTrainable, require_train_pairs
+from lcdicd_zoo.training import find_or_fit
+
+
+class SiameseDetector(ReferenceDetector):
+    def __init__(
+        self,
+        model: SiameseTrainable,
+        retrieval: ReferenceRetrieval,
+        pooling: Any,
+        registration: HomographyRegistration | None = None,
+        uncovered_loc: float = 0.0,
+    ) -> None:
+        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        self.model = model
+        self.net: torch.nn.Module | None = None
+
+    @property
+    def name(self) -> str:
+        return self.model.name
+
+    def prepare(self, bench: Benchmark, context: RunContext) -> None:
+        if not self.model.checkpoint:
+            require_train_pairs(bench, self.model.name)  # before the map is encoded for retrieval
+        super().prepare(bench, context)
+        self.net = self.model.load(find_or_fit(self.model, bench, context)).to(context.device)
+
+    @torch.no_grad()
+    def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
+        if self.net is None:
+            raise RuntimeError("prepare() first: no network loaded")
+        device = next(self.net.parameters()).device
+        size = self.model.input_size
+        pair = [resize_image(x.float(), size)[None].to(device) for x in (reference, query)]
+        logits = F.interpolate(
+            self.net(*pair), size=tuple(query.shape[-2:]), mode="bilinear", align_corners=False
+        )
+        return torch.sigmoid(logits)[0, 0]
