@@ -19,6 +19,7 @@ generator:                              # every key of SyntheticConfig.to_dict()
   distractor_sessions_per_place: 2      # sessions rendered per distractor place (1..4)
   n_train_places: 40                    # independent places for training the generic AE
   train_sessions_per_place: 4           # sessions rendered per train place (1..4)
+  train_pairs_per_place: 12             # train pairs per train place: ordered (query, reference) session pairings (0..12, <= n*(n-1))
   n_building_styles: 6                  # shared facade styles (small => places look alike)
   n_tree_styles: 4                      # shared tree styles
   season_strength: 1.0                  # scales every season's deviation from the mean season (0 = no season change)

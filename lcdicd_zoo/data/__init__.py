@@ -7,6 +7,7 @@ from lcdicd_zoo.data.format_v1 import (
     FormatError,
     ImageRecord,
     Pair,
+    TrainPair,
     load_benchmark,
     write_benchmark,
 )
@@ -18,6 +19,7 @@ __all__ = [
     "FormatError",
     "ImageRecord",
     "Pair",
+    "TrainPair",
     "load_benchmark",
     "write_benchmark",
 ]

@@ -6,9 +6,10 @@ See the README section "Benchmark format v1". Readers validate everything and ra
 Versions: ``1.1`` adds the change kind ``changed``, an optional COCO ``segmentation`` per annotation
 (:mod:`.masks`) and ``info.changes_annotated`` (false: an LCD-only benchmark, pairs and no
 annotations). ``1.2`` adds object boxes on ``train`` images (``change: null``: an object, not a
-change; what a proposal network learns from). Versions ``1`` and ``1.1`` folders still read. A
-writer labels a file with the lowest version that holds its content (``1`` when it uses none of the
-1.1 and 1.2 additions), so older readers still read it.
+change; what a proposal network learns from). ``1.3`` adds ``train_pairs``: pairs of train images
+with their changes (what a change detector learns from; :class:`TrainPair`). Versions ``1``, ``1.1``
+and ``1.2`` folders still read. A writer labels a file with the lowest version that holds its
+content (``1`` when it uses none of the additions), so older readers still read it.
 """
 
 from __future__ import annotations
@@ -23,11 +24,11 @@ from typing import Any
 import cv2
 import numpy as np
 
-from lcdicd_zoo.data.masks import SegmentationError, segmentation_mask
+from lcdicd_zoo.data.masks import SegmentationError, changes_mask, segmentation_mask
 from lcdicd_zoo.errors import UserError
 
-FORMAT_VERSION = "1.2"  # the newest version this package reads and writes
-READABLE_VERSIONS = ("1", "1.0", "1.1", "1.2")
+FORMAT_VERSION = "1.3"  # the newest version this package reads and writes
+READABLE_VERSIONS = ("1", "1.0", "1.1", "1.2", "1.3")
 ANNOTATIONS_FILE = "annotations.json"
 ROLES = ("train", "map", "query")
 CHANGE_KINDS_1_0 = ("appeared", "disappeared", "replaced")
@@ -90,6 +91,22 @@ class Pair:
     reference_id: int
 
 
+@dataclass(frozen=True)
+class TrainPair:
+    """Two pixel-aligned ``train`` images (1.3) and every change of ``query_id`` relative to
+    ``reference_id``, in the train query's pixels: the supervision a change detector learns from.
+
+    ``changes`` are :class:`Annotation` records with ``image_id`` = ``query_id`` and a change kind,
+    under the rules of a query's annotations (box, area, optional ``segmentation``); no change at all
+    is a valid pair (a pair without change). Their ``id`` is unique among all train pairs' changes.
+    """
+
+    id: int
+    query_id: int
+    reference_id: int
+    changes: tuple[Annotation, ...] = ()
+
+
 @dataclass(eq=False)
 class Benchmark:
     """A loaded, validated benchmark. Equality compares content (info and records), not ``root``."""
@@ -100,6 +117,8 @@ class Benchmark:
     categories: list[Category]
     annotations: list[Annotation]
     pairs: list[Pair]
+    #: pairs of train images with their changes (1.3); empty where the benchmark has none
+    train_pairs: list[TrainPair] = field(default_factory=list)
     #: hash of annotations.json and every image file (set by :func:`lcdicd_zoo.data.content.content_digest`)
     digest: str | None = field(default=None, init=False, repr=False)
     _by_id: dict[int, ImageRecord] = field(init=False, repr=False)
@@ -123,6 +142,7 @@ class Benchmark:
             and self.categories == other.categories
             and self.annotations == other.annotations
             and self.pairs == other.pairs
+            and self.train_pairs == other.train_pairs
         )
 
     def image(self, image_id: int) -> ImageRecord:
@@ -148,6 +168,12 @@ class Benchmark:
 
     def reference_of(self, query_id: int) -> int:
         return self._ref_of[query_id]
+
+    def train_pair_mask(self, pair: TrainPair) -> np.ndarray:
+        """Bool (H, W) change mask of a train pair in its query's pixels: the union of its changes'
+        regions (segmentation where given, else the box's pixels), the rule of a query's ground truth."""
+        rec = self.image(pair.query_id)
+        return changes_mask(pair.changes, rec.height, rec.width)
 
     @property
     def changes_annotated(self) -> bool:
@@ -187,7 +213,18 @@ class Benchmark:
             "categories": [{"id": c.id, "name": c.name} for c in self.categories],
             "annotations": [_annotation_json(a) for a in self.annotations],
             "pairs": [{"query_id": p.query_id, "reference_id": p.reference_id} for p in self.pairs],
+            # written only when there are some, so a file without them is byte-identical to before 1.3
+            **({"train_pairs": [_train_pair_json(p) for p in self.train_pairs]} if self.train_pairs else {}),
         }
+
+
+def _train_pair_json(p: TrainPair) -> dict[str, Any]:
+    changes = []
+    for a in p.changes:
+        rec = _annotation_json(a)
+        del rec["image_id"]  # the pair's query
+        changes.append(rec)
+    return {"id": p.id, "query_id": p.query_id, "reference_id": p.reference_id, "changes": changes}
 
 
 def _annotation_json(a: Annotation) -> dict[str, Any]:
@@ -205,11 +242,15 @@ def _annotation_json(a: Annotation) -> dict[str, Any]:
     return out
 
 
-def required_version(info: Mapping[str, Any], annotations: Iterable[Annotation]) -> str:
-    """The lowest format version that holds this content: ``1.2`` if it has train object boxes
-    (``change`` None), ``1.1`` if it uses ``changed``, ``segmentation`` or ``info.changes_annotated``,
-    else ``1``."""
+def required_version(
+    info: Mapping[str, Any], annotations: Iterable[Annotation], train_pairs: Iterable[TrainPair] = ()
+) -> str:
+    """The lowest format version that holds this content: ``1.3`` if it has train pairs, ``1.2`` if
+    it has train object boxes (``change`` None), ``1.1`` if it uses ``changed``, ``segmentation`` or
+    ``info.changes_annotated``, else ``1``."""
     annotations = list(annotations)
+    if any(True for _ in train_pairs):
+        return "1.3"
     if any(a.change is None for a in annotations):
         return "1.2"
     if "changes_annotated" in info:
@@ -316,8 +357,9 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
             f"{path}: info.version is {info.get('version')!r}; this reader reads versions "
             f"{list(READABLE_VERSIONS)}"
         )
-    is_1_1 = version in ("1.1", "1.2")  # 1.2 holds everything 1.1 does
-    is_1_2 = version == "1.2"
+    is_1_1 = version in ("1.1", "1.2", "1.3")  # each version holds everything the ones before do
+    is_1_2 = version in ("1.2", "1.3")
+    is_1_3 = version == "1.3"
     annotated = info.get("changes_annotated", True)
     if "changes_annotated" in info and (not is_1_1 or not isinstance(annotated, bool)):
         raise FormatError(
@@ -380,31 +422,7 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         category_id = c.get("category_id", int)
         if category_id not in cat_seen:
             raise c.fail("category_id", f"no category with id {category_id}")
-        bbox = c.get("bbox", list)
-        if len(bbox) != 4 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in bbox):
-            raise c.fail("bbox", f"expected [x, y, w, h] of 4 numbers, got {bbox!r}")
-        try:
-            x, y, w, h = (float(v) for v in bbox)
-        except OverflowError:
-            raise c.fail("bbox", f"number too large in {bbox!r}") from None
-        if not all(np.isfinite([x, y, w, h])):
-            raise c.fail("bbox", f"non-finite value in {bbox!r}")
-        if w <= 0 or h <= 0:
-            raise c.fail("bbox", f"box size must be positive, got w={w}, h={h}")
-        tol = CLIP_TOLERANCE_PX
-        if x < -tol or y < -tol or x + w > im.width + tol or y + h > im.height + tol:
-            raise c.fail(
-                "bbox", f"box {bbox!r} lies outside image {image_id} ({im.width}x{im.height}) beyond clipping"
-            )
-        x0, y0 = max(x, 0.0), max(y, 0.0)
-        x1, y1 = min(x + w, float(im.width)), min(y + h, float(im.height))
-        if x1 - x0 <= 0 or y1 - y0 <= 0:
-            raise c.fail("bbox", f"box {bbox!r} is empty after clipping to the image")
-        area = c.get("area", (int, float))
-        try:
-            area = float(area)
-        except OverflowError:
-            raise c.fail("area", f"number too large: {area!r}") from None
+        xyxy, area = _box_and_area(c, im)
         iscrowd = c.get("iscrowd", int) if "iscrowd" in rec else 0
         change = c.get("change", str, nullable=True)
         kinds = CHANGE_KINDS if is_1_1 else CHANGE_KINDS_1_0
@@ -428,19 +446,10 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         if segmentation is not None:
             if not is_1_1:
                 raise c.fail("segmentation", "needs info.version '1.1'")
-            _check_region(c, segmentation, im, (x0, y0, x1, y1))
-        annotations.append(
-            Annotation(
-                aid,
-                image_id,
-                category_id,
-                (x0, y0, x1 - x0, y1 - y0),
-                float(area),
-                change,
-                iscrowd,
-                segmentation,
-            )
-        )
+            _check_region(c, segmentation, im, xyxy)
+        x0, y0, x1, y1 = xyxy
+        bbox = (x0, y0, x1 - x0, y1 - y0)
+        annotations.append(Annotation(aid, image_id, category_id, bbox, area, change, iscrowd, segmentation))
     n_changes = sum(a.change is not None for a in annotations)  # train object boxes are no changes
     if annotated is False and n_changes:
         raise FormatError(
@@ -473,7 +482,111 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
                 f"{path}: images id={im.id}: query image has no entry in 'pairs' (exactly one needed)"
             )
 
-    return Benchmark(root, info, images, categories, annotations, pairs)
+    train_pairs = _parse_train_pairs(data, path, by_id, cat_seen, is_1_3) if "train_pairs" in data else []
+    return Benchmark(root, info, images, categories, annotations, pairs, train_pairs)
+
+
+def _parse_train_pairs(
+    data: dict, path: Path, by_id: Mapping[int, ImageRecord], categories: set[int], is_1_3: bool
+) -> list[TrainPair]:
+    """The ``train_pairs`` section (1.3): two train images of one size each, their changes under the
+    rules of a query's annotations (a change kind, a box in the train query, an optional segmentation
+    inside it)."""
+    section = _section(path, data, "train_pairs")
+    if not is_1_3:
+        raise FormatError(f"{path}: top-level key 'train_pairs' needs info.version '1.3'")
+    out: list[TrainPair] = []
+    pair_seen: dict[int, int] = {}
+    ordered: dict[tuple[int, int], int] = {}
+    change_seen: dict[int, str] = {}
+    for i, rec in enumerate(section):
+        c = _Checker(path, "train_pairs", i, rec)
+        tid = c.get("id", int)
+        if tid in pair_seen:
+            raise c.fail("id", f"duplicate train pair id {tid} (also train_pairs[{pair_seen[tid]}])")
+        pair_seen[tid] = i
+        ims = []
+        for key in ("query_id", "reference_id"):
+            iid = c.get(key, int)
+            if iid not in by_id:
+                raise c.fail(key, f"no image with id {iid}")
+            if by_id[iid].role != "train":
+                raise c.fail(
+                    key, f"image {iid} has role '{by_id[iid].role}'; a train pair joins two 'train' images"
+                )
+            ims.append(by_id[iid])
+        query, ref = ims
+        if query.id == ref.id:
+            raise c.fail("reference_id", f"image {ref.id} is also the pair's query; a pair joins two images")
+        if (query.width, query.height) != (ref.width, ref.height):
+            raise c.fail(
+                "reference_id",
+                f"image {ref.id} is {ref.width}x{ref.height}, the query {query.id} "
+                f"{query.width}x{query.height}; a train pair's images are pixel-aligned and of one size",
+            )
+        if (query.id, ref.id) in ordered:
+            other = ordered[(query.id, ref.id)]
+            raise c.fail(
+                "reference_id", f"query {query.id} and reference {ref.id} already form train_pairs[{other}]"
+            )
+        ordered[(query.id, ref.id)] = i
+        changes: list[Annotation] = []
+        for j, ch in enumerate(c.get("changes", list)):
+            cc = _Checker(path, f"train_pairs[{i}] (id={tid}), changes", j, ch)
+            cid = cc.get("id", int)
+            if cid in change_seen:
+                raise cc.fail("id", f"duplicate train-pair change id {cid} (also {change_seen[cid]})")
+            change_seen[cid] = f"train_pairs[{i}].changes[{j}]"
+            if "image_id" in ch:
+                raise cc.fail("image_id", "a train pair's change lies in the pair's query: no image_id")
+            category_id = cc.get("category_id", int)
+            if category_id not in categories:
+                raise cc.fail("category_id", f"no category with id {category_id}")
+            xyxy, area = _box_and_area(cc, query)
+            iscrowd = cc.get("iscrowd", int) if "iscrowd" in ch else 0
+            change = cc.get("change", str)
+            if change not in CHANGE_KINDS:
+                kinds = list(CHANGE_KINDS)
+                raise cc.fail("change", f"unknown change kind {change!r}; expected one of {kinds}")
+            segmentation = ch.get("segmentation")
+            if segmentation is not None:
+                _check_region(cc, segmentation, query, xyxy)
+            x0, y0, x1, y1 = xyxy
+            bbox = (x0, y0, x1 - x0, y1 - y0)
+            changes.append(Annotation(cid, query.id, category_id, bbox, area, change, iscrowd, segmentation))
+        out.append(TrainPair(tid, query.id, ref.id, tuple(changes)))
+    return out
+
+
+def _box_and_area(c: _Checker, im: ImageRecord) -> tuple[tuple[float, float, float, float], float]:
+    """A record's ``bbox`` (checked against image ``im``), clipped to it as corners ``(x0, y0, x1, y1)``,
+    and its ``area``."""
+    bbox = c.get("bbox", list)
+    if len(bbox) != 4 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in bbox):
+        raise c.fail("bbox", f"expected [x, y, w, h] of 4 numbers, got {bbox!r}")
+    try:
+        x, y, w, h = (float(v) for v in bbox)
+    except OverflowError:
+        raise c.fail("bbox", f"number too large in {bbox!r}") from None
+    if not all(np.isfinite([x, y, w, h])):
+        raise c.fail("bbox", f"non-finite value in {bbox!r}")
+    if w <= 0 or h <= 0:
+        raise c.fail("bbox", f"box size must be positive, got w={w}, h={h}")
+    tol = CLIP_TOLERANCE_PX
+    if x < -tol or y < -tol or x + w > im.width + tol or y + h > im.height + tol:
+        raise c.fail(
+            "bbox", f"box {bbox!r} lies outside image {im.id} ({im.width}x{im.height}) beyond clipping"
+        )
+    x0, y0 = max(x, 0.0), max(y, 0.0)
+    x1, y1 = min(x + w, float(im.width)), min(y + h, float(im.height))
+    if x1 - x0 <= 0 or y1 - y0 <= 0:
+        raise c.fail("bbox", f"box {bbox!r} is empty after clipping to the image")
+    area = c.get("area", (int, float))
+    try:
+        area = float(area)
+    except OverflowError:
+        raise c.fail("area", f"number too large: {area!r}") from None
+    return (x0, y0, x1, y1), area
 
 
 def _check_region(c: _Checker, segmentation: Any, im: ImageRecord, xyxy: tuple[float, ...]) -> None:
@@ -542,9 +655,10 @@ def make_benchmark(
     categories: Iterable[Category],
     annotations: Iterable[Annotation],
     pairs: Iterable[Pair],
+    train_pairs: Iterable[TrainPair] = (),
 ) -> Benchmark:
     """Build a Benchmark from records (for generators and adapters); ``info.version`` is set to the
     lowest version that holds them (:func:`required_version`)."""
-    annotations = list(annotations)
-    info = {**dict(info), "version": required_version(info, annotations)}
-    return Benchmark(Path(root), info, list(images), list(categories), annotations, list(pairs))
+    annotations, train_pairs = list(annotations), list(train_pairs)
+    info = {**dict(info), "version": required_version(info, annotations, train_pairs)}
+    return Benchmark(Path(root), info, list(images), list(categories), annotations, list(pairs), train_pairs)

@@ -36,16 +36,27 @@ def images_table(bench: Benchmark) -> Table:
 
 def pairings_table(bench: Benchmark) -> Table:
     """Pairs per (query session, reference session), with the number of annotated objects."""
+    keys = [(bench.image(p.query_id).session, bench.image(p.reference_id).session) for p in bench.pairs]
+    counts = [len(bench.annotations_of(p.query_id)) for p in bench.pairs]
+    title = "Pairs per season pairing (query -> reference): pairs / changed objects"
+    return _pairing_table(bench, title, keys, counts)
+
+
+def train_pairings_table(bench: Benchmark) -> Table:
+    """Train pairs (1.3) per (query session, reference session), with the number of their changes."""
+    keys = [(bench.image(p.query_id).session, bench.image(p.reference_id).session) for p in bench.train_pairs]
+    counts = [len(p.changes) for p in bench.train_pairs]
+    title = "Train pairs per season pairing (query -> reference): pairs / changed objects"
+    return _pairing_table(bench, title, keys, counts)
+
+
+def _pairing_table(bench: Benchmark, title: str, keys: list[tuple[str, str]], counts: list[int]) -> Table:
     sessions = _sessions(bench)
-    n_pairs: Counter = Counter()
+    n_pairs: Counter = Counter(keys)
     n_obj: Counter = Counter()
-    for p in bench.pairs:
-        key = (bench.image(p.query_id).session, bench.image(p.reference_id).session)
-        n_pairs[key] += 1
-        n_obj[key] += len(bench.annotations_of(p.query_id))
-    t = Table(
-        "Pairs per season pairing (query -> reference): pairs / changed objects", ["query \\ ref", *sessions]
-    )
+    for key, n in zip(keys, counts, strict=True):
+        n_obj[key] += n
+    t = Table(title, ["query \\ ref", *sessions])
     for q in sessions:
         t.rows.append(
             [
@@ -116,12 +127,15 @@ def box_size_table(bench: Benchmark) -> Table:
 
 
 def summarize(bench: Benchmark) -> list[Table]:
-    return [images_table(bench), pairings_table(bench), objects_table(bench), box_size_table(bench)]
+    """Every table; the train pairs' one only where the benchmark has train pairs (1.3)."""
+    train = [train_pairings_table(bench)] if bench.train_pairs else []
+    return [images_table(bench), pairings_table(bench), *train, objects_table(bench), box_size_table(bench)]
 
 
 def report_text(bench: Benchmark, how: str, extra: list[str] | None = None) -> str:
     """The Markdown summary ``benchmark`` and ``convert`` print: a header, then every table."""
     annotated = f"{len(bench.change_annotations)}" if bench.changes_annotated else "none (LCD-only benchmark)"
+    n_pairs, n_train = len(bench.train_pairs), sum(len(p.changes) for p in bench.train_pairs)
     lines = [
         f"# Benchmark {bench.info.get('name', bench.root.name)}",
         "",
@@ -130,6 +144,7 @@ def report_text(bench: Benchmark, how: str, extra: list[str] | None = None) -> s
         f"- queries: {len(bench.by_role('query'))}; annotated changed objects: {annotated}",
         f"- format version: {bench.info.get('version')}",
         *([f"- train object boxes: {len(bench.object_annotations)}"] if bench.object_annotations else []),
+        *([f"- train pairs: {len(bench.train_pairs)}; their changed objects: {n_train}"] if n_pairs else []),
         *(extra or []),
     ]
     return "\n".join(lines) + "\n\n" + "\n\n".join(t.to_markdown() for t in summarize(bench)) + "\n"

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 # Bump whenever the generator's output (any image byte or JSON value) changes for the same config.
-GENERATOR_VERSION = "1.1.0"  # 1.1.0: train images carry their objects' boxes (format 1.2)
+# 1.1.0: train images carry their objects' boxes (format 1.2); 1.2.0: train pairs (format 1.3)
+GENERATOR_VERSION = "1.2.0"
 
 SESSIONS = ("WI", "SP", "SU", "AU")
 CATEGORIES = ("car", "pedestrian", "construction_machine", "poster", "table", "whiteboard")
@@ -235,6 +236,9 @@ class SyntheticConfig:
     distractor_sessions_per_place: int = _f(2, "sessions rendered per distractor place (1..4)")
     n_train_places: int = _f(40, "independent places for training the generic AE")
     train_sessions_per_place: int = _f(4, "sessions rendered per train place (1..4)")
+    train_pairs_per_place: int = _f(
+        12, "train pairs per train place: ordered (query, reference) session pairings (0..12, <= n*(n-1))"
+    )
     n_building_styles: int = _f(6, "shared facade styles (small => places look alike)")
     n_tree_styles: int = _f(4, "shared tree styles")
     season_strength: float = _f(
@@ -287,6 +291,7 @@ class SyntheticConfig:
             ("distractor_sessions_per_place", 1 <= self.distractor_sessions_per_place <= 4, "must be 1..4"),
             ("n_train_places", self.n_train_places >= 0, "must be >= 0"),
             ("train_sessions_per_place", 1 <= self.train_sessions_per_place <= 4, "must be 1..4"),
+            ("train_pairs_per_place", 0 <= self.train_pairs_per_place <= 12, "must be 0..12"),
             ("n_building_styles", self.n_building_styles >= 1, "must be >= 1"),
             ("n_tree_styles", self.n_tree_styles >= 1, "must be >= 1"),
             ("season_strength", 0.0 <= self.season_strength <= 2.0, "must be in [0, 2]"),

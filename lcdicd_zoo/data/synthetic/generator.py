@@ -21,6 +21,14 @@ by the image's own homography, clipped to the image), kept under the same size r
 out-of-view object has no pixels and no box. They come from the label maps the images are rendered
 with, drawing no random number, so no pixel and no query annotation changes; their ids follow the
 queries' annotations.
+
+Train pairs (format 1.3): each train place gets ``train_pairs_per_place`` of its sessions' ordered
+(query, reference) pairings (all n * (n - 1) by default), in the order of ``PAIRINGS`` restricted to
+its sessions, starting at offset ``place index * k`` as for route places; each pair's changes follow
+the query annotation rule above (the train query's camera, the same size rule; their drops counted in
+``info.dropped_small_train_changes``). They too come from the rendered label maps and draw no random
+number, so every image, every annotation record and ``info.dropped_small_changes`` are those of a
+benchmark without train pairs; they are written after everything else (the ``train_pairs`` section).
 """
 
 from __future__ import annotations
@@ -40,6 +48,7 @@ from lcdicd_zoo.data.format_v1 import (
     Category,
     ImageRecord,
     Pair,
+    TrainPair,
     load_benchmark,
     make_benchmark,
     write_annotations,
@@ -72,7 +81,8 @@ ANNOTATION_RULE = (
     "to the image and area = w*h. A change is dropped, and counted in dropped_small_changes, only if its "
     "pixels in the query cover less than min_visible_area_frac of the image or its box is narrower or "
     "lower than min_visible_side_px. Train images carry every visible object's box (change null): the "
-    "box of its visible pixels in that image, kept under the same size rule."
+    "box of its visible pixels in that image, kept under the same size rule. Train pairs (two sessions of a "
+    "train place) carry their changes by the query rule, in the train query's pixels."
 )
 
 
@@ -82,6 +92,7 @@ class PlacePlan:
     kind: str  # "route", "distractor", "train"
     sessions: tuple[str, ...]  # the sessions rendered (one image each)
     queries: tuple[tuple[str, str], ...] = ()  # (query session, reference session), route places only
+    train_pairs: tuple[tuple[str, str], ...] = ()  # (query session, reference session), train places only
 
 
 @dataclass(frozen=True)
@@ -101,6 +112,8 @@ class PlaceResult:
     changed_frac: dict[tuple[str, str], float] = field(default_factory=dict)
     dropped: int = 0
     objects: dict[str, list[Change]] = field(default_factory=dict)  # train places: session -> visible objects
+    train_changes: dict[tuple[str, str], list[Change]] = field(default_factory=dict)  # train places' pairs
+    train_dropped: int = 0
 
 
 def plan_places(cfg: SyntheticConfig) -> list[PlacePlan]:
@@ -118,7 +131,10 @@ def plan_places(cfg: SyntheticConfig) -> list[PlacePlan]:
     base += cfg.n_distractor_places
     for t in range(cfg.n_train_places):
         ss = {SESSIONS[(t + j) % 4] for j in range(cfg.train_sessions_per_place)}
-        plans.append(PlacePlan(base + t, "train", tuple(s for s in SESSIONS if s in ss)))
+        own = [qr for qr in PAIRINGS if qr[0] in ss and qr[1] in ss]  # ordered pairings of its sessions
+        n = min(cfg.train_pairs_per_place, len(own))
+        train_pairs = tuple(own[(t * n + j) % len(own)] for j in range(n))
+        plans.append(PlacePlan(base + t, "train", tuple(s for s in SESSIONS if s in ss), (), train_pairs))
     return plans
 
 
@@ -214,6 +230,14 @@ def render_place(cfg: SyntheticConfig, plan: PlacePlan, out_dir: Path | None) ->
         result.changes[(q, r)] = ch
         result.changed_frac[(q, r)] = float(union.mean())
         result.dropped += dropped
+    for q, r in plan.train_pairs:  # the query rule on a train place's pairings; no random number drawn
+        q_lab = warp_labels(canvases[q].labels, homs[q], size)
+        r_lab = warp_labels(canvases[r].labels, homs[q], size)
+        ch, dropped, _ = compute_changes(
+            canvases[q].objects, q_lab, canvases[r].objects, r_lab, min_area, cfg.objects.min_visible_side_px
+        )
+        result.train_changes[(q, r)] = ch
+        result.train_dropped += dropped
     if plan.kind == "train":  # deterministic from the rendered label maps: no random number drawn
         for s in plan.sessions:
             labels = warp_labels(canvases[s].labels, homs[s], size)
@@ -337,6 +361,26 @@ def _assemble(cfg: SyntheticConfig, results: list[PlaceResult], out_dir: Path) -
                     )
                 )
                 train_boxes += 1
+    train_pairs: list[TrainPair] = []
+    n_train_changes = train_dropped = 0
+    for res in results:  # a section of their own: no image or annotation record above moves
+        train_dropped += res.train_dropped
+        for q, r in res.plan.train_pairs:
+            qid, rid = train_id[(res.plan.place, q)], train_id[(res.plan.place, r)]
+            changes = []
+            for ch in res.train_changes[(q, r)]:
+                n_train_changes += 1
+                changes.append(
+                    Annotation(
+                        id=n_train_changes,
+                        image_id=qid,
+                        category_id=CATEGORY_IDS[ch.category],
+                        bbox=ch.bbox,
+                        area=float(ch.bbox[2] * ch.bbox[3]),
+                        change=ch.change,
+                    )
+                )
+            train_pairs.append(TrainPair(len(train_pairs) + 1, qid, rid, tuple(changes)))
     categories = [Category(CATEGORY_IDS[c], c) for c in CATEGORIES]
     preset = preset_name(cfg)
     info = {
@@ -356,9 +400,11 @@ def _assemble(cfg: SyntheticConfig, results: list[PlaceResult], out_dir: Path) -
         "annotation_rule": ANNOTATION_RULE,
         "dropped_small_changes": dropped,
         "train_object_boxes": train_boxes,
+        "n_train_pairs": len(train_pairs),
+        "dropped_small_train_changes": train_dropped,
         "mean_changed_area_frac": float(np.mean(changed_frac)) if changed_frac else 0.0,
         "pairings": [f"{q}->{r}" for q, r in PAIRINGS],
     }
-    bench = make_benchmark(out_dir, info, images, categories, annotations, pairs)
+    bench = make_benchmark(out_dir, info, images, categories, annotations, pairs, train_pairs)
     write_annotations(bench, out_dir)
     return load_benchmark(out_dir, check_images=False)
