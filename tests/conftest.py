@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from lcdicd_zoo.data.format_v1 import write_image
+from lcdicd_zoo.data.masks import rle_encode
 
 
 def write_small_benchmark(root: Path, seed: int = 0) -> dict:
@@ -112,6 +113,45 @@ def write_small_benchmark(root: Path, seed: int = 0) -> dict:
         ],
         "pairs": [{"query_id": 20, "reference_id": 10}, {"query_id": 21, "reference_id": 11}],
     }
+    (root / "annotations.json").write_text(json.dumps(data), encoding="utf-8")
+    return data
+
+
+def add_train_pairs(root: Path, data: dict) -> dict:
+    """Make the small benchmark at ``root`` a 1.3 one: train images 2 (40x30, like train image 1) and 3
+    (20x10), and two train pairs: 1 = query 1 / reference 2 with an ``appeared`` box [2, 3, 10, 8] and
+    a ``changed`` object whose RLE mask (rows 10..11, columns 21..23) lies inside its box
+    [20, 10, 5, 5]; 2 = query 2 / reference 1 with no change. Writes and returns the JSON."""
+    rng = np.random.default_rng(1)
+    for name, (h, w) in (("img/train_1.png", (30, 40)), ("img/train_small.png", (10, 20))):
+        write_image(root / name, rng.integers(0, 256, (h, w, 3), dtype=np.uint8))
+    data["info"]["version"] = "1.3"
+    train = {"session": "SP", "place": 9, "role": "train"}
+    data["images"] += [
+        {"id": 2, "file_name": "img/train_1.png", "width": 40, "height": 30, **train},
+        {"id": 3, "file_name": "img/train_small.png", "width": 20, "height": 10, **train},
+    ]
+    mask = np.zeros((30, 40), bool)
+    mask[10:12, 21:24] = True
+    data["train_pairs"] = [
+        {
+            "id": 1,
+            "query_id": 1,
+            "reference_id": 2,
+            "changes": [
+                {"id": 1, "category_id": 1, "bbox": [2, 3, 10, 8], "area": 80.0, "change": "appeared"},
+                {
+                    "id": 2,
+                    "category_id": 2,
+                    "bbox": [20.0, 10.0, 5.0, 5.0],
+                    "area": 6.0,
+                    "change": "changed",
+                    "segmentation": rle_encode(mask),
+                },
+            ],
+        },
+        {"id": 2, "query_id": 2, "reference_id": 1, "changes": []},
+    ]
     (root / "annotations.json").write_text(json.dumps(data), encoding="utf-8")
     return data
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from conftest import write_small_benchmark
+from conftest import add_train_pairs, write_small_benchmark
 
 from lcdicd_zoo.cli import main
 
@@ -111,6 +111,16 @@ def _no_queries(data: dict, root: Path) -> None:
 
 def _set(section: str, index: int, key: str, value: object) -> Callable[[dict, Path], None]:
     return lambda d, root: d[section][index].__setitem__(key, value)
+
+
+def _train_pair(edit: Callable[[dict], None]) -> Callable[[dict, Path], None]:
+    """The small benchmark with its train pairs (conftest.add_train_pairs), train pair 0 edited."""
+
+    def setup(data: dict, root: Path) -> None:
+        add_train_pairs(root, data)
+        edit(data["train_pairs"][0])
+
+    return setup
 
 
 def _cached(damage: Callable[[Path], None]) -> Callable[[dict, Path], dict]:
@@ -253,6 +263,12 @@ CASES = [
     Case("detector null needs own net", ["eval", *SMALL, "methods=[lcdicd]", "proposal=detector", "proposal.architecture=fcos_resnet50_fpn"], "proposal.weights=null trains proposal_net; proposal.architecture=fcos_resnet50_fpn needs proposal.weights=DEFAULT", setup=_cached(lambda c: None), needs_cache=True),
     Case("detector top_k", ["eval", "proposal=detector", "proposal.top_k=-1"], "proposal.top_k: expected a non-negative int, got -1"),
     Case("proposal_net input_size", ["train", "model=proposal_net", "proposal_net.module.net.input_size=[100,100]"], "proposal_net.module.net.input_size: [100, 100] must be divisible by 2**len(channels) = 16"),
+    Case("train pair to a map image", FOLDER, "train_pairs[0] (id=1), field 'reference_id': image 10 has role 'map'; a train pair joins two 'train' images",
+         setup=_bad_folder(_train_pair(lambda tp: tp.__setitem__("reference_id", 10)))),
+    Case("train pair of two sizes", FOLDER, "train_pairs[0] (id=1), field 'reference_id': image 3 is 20x10, the query 1 40x30",
+         setup=_bad_folder(_train_pair(lambda tp: tp.__setitem__("reference_id", 3)))),
+    Case("train pair segmentation outside its box", FOLDER, "train_pairs[0] (id=1), changes[1] (id=2), field 'segmentation': its pixels span columns 21..23, rows 10..11, outside the bbox [20.0, 10.0, 2.0, 5.0]",
+         setup=_bad_folder(_train_pair(lambda tp: tp["changes"][1].__setitem__("bbox", [20, 10, 2, 5])))),
     Case("pair to a query", FOLDER, "pairs[0], field 'reference_id': image 21 has role 'query', expected 'map'",
          setup=_bad_folder(_set("pairs", 0, "reference_id", 21))),
     Case("query without pair", FOLDER, "images id=21: query image has no entry in 'pairs'",

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import importlib.metadata
+import json
 from collections import Counter
 from pathlib import Path
 
@@ -339,3 +341,94 @@ def test_render_view_shapes() -> None:
     w = render_view(cfg, 0, "SU", camera_session="WI")
     assert np.allclose(w.homography, v.homography)
     assert not np.allclose(render_view(cfg, 0, "SU").homography, v.homography)
+
+
+# ------------------------------------------------------------------------------ train pairs (1.3)
+
+#: sha256 over the tiny preset's image files (path + content) and its images / categories /
+#: annotations / pairs sections, as main's generator wrote them at de1932d, before train pairs
+#: existed (under the versions below: rendering is bit-exact only for the same numpy / OpenCV)
+TINY_BEFORE_TRAIN_PAIRS = "3dd4c24c30d5268a3fd5750ca67029637a9def205729856681bd46df3cfb3111"
+TINY_BEFORE_VERSIONS = {"numpy": "2.4.6", "opencv-python-headless": "5.1.0.95"}
+
+
+def content_digest_before_train_pairs(root: Path) -> str:
+    """The digest of :data:`TINY_BEFORE_TRAIN_PAIRS`: every image and every record but the info."""
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*.png")):
+        h.update(str(p.relative_to(root)).encode())
+        h.update(hashlib.sha256(p.read_bytes()).digest())
+    d = json.loads((root / "annotations.json").read_text())
+    sections = {k: d[k] for k in ("images", "categories", "annotations", "pairs")}
+    h.update(json.dumps(sections, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def test_train_pairs_change_no_image_and_no_record_of_before(tiny_bench: Benchmark, tmp_path: Path) -> None:
+    """Train pairs are added without moving a byte of the images, the annotation records or the pairs:
+    the same with and without them here, and the same as main's generator before them."""
+    none = generate_benchmark(tiny(train_pairs_per_place=0), tmp_path / "none", workers=1)
+    assert none.train_pairs == [] and none.info["version"] == "1.2"  # the lowest version that holds it
+    assert "train_pairs" not in json.loads((none.root / "annotations.json").read_text())
+    assert tiny_bench.train_pairs and tiny_bench.info["version"] == "1.3"
+    assert content_digest_before_train_pairs(none.root) == content_digest_before_train_pairs(tiny_bench.root)
+    assert none.info["dropped_small_changes"] == tiny_bench.info["dropped_small_changes"]
+    here = {name: importlib.metadata.version(name) for name in TINY_BEFORE_VERSIONS}
+    if here != TINY_BEFORE_VERSIONS:
+        pytest.skip(f"the digest of before was taken under {TINY_BEFORE_VERSIONS}; here {here}")
+    assert content_digest_before_train_pairs(tiny_bench.root) == TINY_BEFORE_TRAIN_PAIRS
+
+
+def test_train_pairs_are_every_ordered_pairing_of_each_train_place(tiny_bench: Benchmark) -> None:
+    """The tiny preset: 3 train places x 4 sessions -> 4 * 3 = 12 ordered pairings each, 36 pairs,
+    each between two train images of one place, ids 1..36, change ids 1..n in order."""
+    cfg = preset_config("tiny")
+    by_place: dict[int, set[tuple[str, str]]] = {}
+    for tp in tiny_bench.train_pairs:
+        q, r = tiny_bench.image(tp.query_id), tiny_bench.image(tp.reference_id)
+        assert q.role == r.role == "train" and q.place == r.place and q.session != r.session
+        key = (q.session, r.session)
+        assert key not in by_place.setdefault(q.place, set())
+        by_place[q.place].add(key)
+    assert len(by_place) == cfg.n_train_places
+    every = {(a, b) for a in SESSIONS for b in SESSIONS if a != b}
+    assert all(pairings == every for pairings in by_place.values())
+    assert [tp.id for tp in tiny_bench.train_pairs] == list(range(1, 37))
+    ids = [a.id for tp in tiny_bench.train_pairs for a in tp.changes]
+    assert ids == list(range(1, len(ids) + 1))
+    assert tiny_bench.info["n_train_pairs"] == 36
+
+
+def test_train_pair_changes_follow_the_query_rule(tiny_bench: Benchmark) -> None:
+    """Each train pair's changes are those :func:`compute_changes` gives for the two sessions' label maps
+    seen by the train query's camera (the rule of a query's annotations), boxes inside the query."""
+    from lcdicd_zoo.data.synthetic.generator import plan_places, render_place
+
+    cfg = preset_config("tiny")
+    plans = [p for p in plan_places(cfg) if p.kind == "train"]
+    res = render_place(cfg, plans[0], None)
+    ids = {(im.place, im.session): im.id for im in tiny_bench.by_role("train")}
+    by_key = {(tp.query_id, tp.reference_id): tp for tp in tiny_bench.train_pairs}
+    kinds = Counter()
+    for (q, r), changes in res.train_changes.items():
+        tp = by_key[(ids[(plans[0].place, q)], ids[(plans[0].place, r)])]
+        assert [(a.bbox, a.change, a.area, a.segmentation) for a in tp.changes] == [
+            (c.bbox, c.change, c.bbox[2] * c.bbox[3], None) for c in changes
+        ]
+        kinds.update(c.change for c in changes)
+    assert set(kinds) <= {"appeared", "disappeared", "replaced"}
+    assert sum(kinds.values()) > 0
+
+
+def test_train_pairs_per_place_knob(tmp_path: Path) -> None:
+    """k = 5 of a place's 12 pairings: 5 distinct ones per place, the first five of PAIRINGS from offset
+    place index * 5 (mod 12): place 0 -> PAIRINGS[0..4], place 1 -> PAIRINGS[5..9]."""
+    from lcdicd_zoo.data.synthetic.generator import plan_places
+
+    plans = [p for p in plan_places(tiny(train_pairs_per_place=5)) if p.kind == "train"]
+    assert plans[0].train_pairs == PAIRINGS[0:5] and plans[1].train_pairs == PAIRINGS[5:10]
+    assert plans[2].train_pairs == (*PAIRINGS[10:12], *PAIRINGS[0:3])
+    two = [p for p in plan_places(tiny(train_sessions_per_place=2)) if p.kind == "train"]
+    assert [len(p.train_pairs) for p in two] == [2, 2, 2]  # capped at n * (n - 1) = 2
+    with pytest.raises(ValueError, match="generator.train_pairs_per_place: must be 0..12, got 13"):
+        tiny(train_pairs_per_place=13)
