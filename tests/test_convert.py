@@ -4,6 +4,7 @@ layout each (refused with the path); the CLI's ``convert <format> SRC DST`` and 
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -55,10 +56,12 @@ def _masks_of(bench: Benchmark, qid: int) -> list[np.ndarray]:
 # ---------------------------------------------------------------------------------------------- pairs
 
 
-def make_pairs(src: Path) -> None:
+def make_pairs(src: Path, train_pairs: bool = False) -> None:
     """a: blob rows 2..5 x cols 3..8 (24 px) + the pixel (6, 9) touching it at a corner -> one
     8-connected component of 25 px, box [3, 2, 7, 5]; blob rows 20..24 x cols 30..37 (40 px), box
-    [30, 20, 8, 5]; a 1-px speck at (0, 39). b (jpg images): an empty mask. train/: one image."""
+    [30, 20, 8, 5]; a 1-px speck at (0, 39). b (jpg images): an empty mask. train/: one image; with
+    ``train_pairs`` also train/{t0,t1,mask}/: c, mask rows 1..3 x cols 1..4 (12 px, box [1, 1, 4, 3])
+    and a 1-px speck at (29, 0); d, an empty mask."""
     for stem, ext in (("a", ".png"), ("b", ".jpg")):
         _img(src / "t0" / f"{stem}{ext}", 30, 40, 1)
         _img(src / "t1" / f"{stem}{ext}", 30, 40, 2)
@@ -70,6 +73,15 @@ def make_pairs(src: Path) -> None:
     _grey(src / "mask" / "a.png", m)
     _grey(src / "mask" / "b.png", np.zeros((30, 40)))
     _img(src / "train" / "x.png", 30, 40, 3)
+    if train_pairs:
+        for stem in ("c", "d"):
+            _img(src / "train" / "t0" / f"{stem}.png", 30, 40, 4)
+            _img(src / "train" / "t1" / f"{stem}.png", 30, 40, 5)
+        m = np.zeros((30, 40), np.uint8)
+        m[1:4, 1:5] = 255
+        m[29, 0] = 255
+        _grey(src / "train" / "mask" / "c.png", m)
+        _grey(src / "train" / "mask" / "d.png", np.zeros((30, 40)))
 
 
 def test_pairs(tmp_path: Path) -> None:
@@ -86,6 +98,67 @@ def test_pairs(tmp_path: Path) -> None:
     assert summary["notes"]["components under min_area_px=2 dropped"] == 1
     ref = bench.image(bench.reference_of(qa.id))
     assert ref.file_name == "map/a.png" and ref.place == qa.place
+    assert bench.train_pairs == []
+
+
+def test_pairs_train_pairs(tmp_path: Path) -> None:
+    """train/{t0,t1,mask}/ become train pairs (t1 the train query) under the query rule: pair c keeps
+    its 12-px blob (box [1, 1, 4, 3], its RLE mask) and drops the speck (min_area_px=2, counted apart
+    from the queries' drops); pair d has no change. The loose train image stays a train image."""
+    make_pairs(tmp_path / "src", train_pairs=True)
+    bench, summary = convert("pairs", tmp_path / "src", tmp_path / "out", "convert.min_area_px=2")
+    assert bench.info["version"] == "1.3"
+    names = sorted(im.file_name for im in bench.by_role("train"))
+    assert names == ["train/t0/c.png", "train/t0/d.png", "train/t1/c.png", "train/t1/d.png", "train/x.png"]
+    c, d = bench.train_pairs
+    q, r = bench.image(c.query_id), bench.image(c.reference_id)
+    assert (q.file_name, r.file_name, q.session, r.session) == (
+        "train/t1/c.png",
+        "train/t0/c.png",
+        "t1",
+        "t0",
+    )
+    (change,) = c.changes
+    assert change.bbox == (1.0, 1.0, 4.0, 3.0) and change.area == 12.0 and change.change == "changed"
+    assert bench.category_name(change.category_id) == "change" and d.changes == ()
+    want = np.zeros((30, 40), bool)
+    want[1:4, 1:5] = True
+    np.testing.assert_array_equal(bench.train_pair_mask(c), want)
+    notes = summary["notes"]
+    assert notes["train pairs"] == 2 and notes["train pairs: components under min_area_px=2 dropped"] == 1
+    assert notes["components under min_area_px=2 dropped"] == 1  # the queries' speck, as without train pairs
+
+
+@pytest.mark.parametrize(
+    ("breakage", "message"),
+    [
+        (
+            lambda s: shutil.rmtree(s / "train" / "mask"),
+            r"train: train pairs need t0/, t1/ and mask/ folders; "
+            r"missing \['train/mask/'\]",
+        ),
+        (
+            lambda s: (s / "train" / "mask" / "d.png").unlink(),
+            r"train/t0/d.png: no partner: expected .*train/mask/d.<ext>",
+        ),
+        (
+            lambda s: _img(s / "train" / "t0" / "d.png", 30, 41),
+            r"train/t1/d.png: size mismatch: 40x30, its reference "
+            r".*train/t0/d.png is 41x30",
+        ),
+        (
+            lambda s: _grey(s / "train" / "mask" / "d.png", np.zeros((29, 40))),
+            r"train/mask/d.png: size mismatch: "
+            r"the mask is 40x29",
+        ),
+    ],
+)
+def test_pairs_bad_train_pairs(tmp_path: Path, breakage, message: str) -> None:
+    make_pairs(tmp_path / "src", train_pairs=True)
+    breakage(tmp_path / "src")
+    with pytest.raises(ConvertError, match=message):
+        convert("pairs", tmp_path / "src", tmp_path / "out")
+    assert not (tmp_path / "out").exists() and not list(tmp_path.glob("out.tmp-*"))
 
 
 @pytest.mark.parametrize(
@@ -170,6 +243,11 @@ def test_vl_cmu_cd_raw_with_splits_and_class_names(tmp_path: Path) -> None:
     bench, _ = convert("vl_cmu_cd", tmp_path / "src", tmp_path / "out", "+converter.class_names={3: barrier}")
     assert len(bench.by_role("train")) == 2 and len(bench.pairs) == 2
     assert {c.name for c in bench.categories} == {"barrier"}
+    (tp,) = bench.train_pairs  # train/000's pair 00: 2_00 the train query, 1_00 its reference
+    assert bench.image(tp.query_id).file_name == "train/t1/000_00.png"
+    assert bench.image(tp.reference_id).file_name == "train/t0/000_00.png"
+    (change,) = tp.changes
+    assert change.bbox == (2.0, 4.0, 4.0, 3.0) and bench.category_name(change.category_id) == "barrier"
 
 
 def test_vl_cmu_cd_raw_missing_t1(tmp_path: Path) -> None:
@@ -197,6 +275,9 @@ def test_vl_cmu_cd_binary(tmp_path: Path) -> None:
     assert summary["notes"]["rotated copies left out (all_angles=false)"] == 1
     (ann,) = bench.annotations
     assert ann.bbox == (1.0, 1.0, 3.0, 2.0) and bench.category_name(ann.category_id) == "change"
+    (tp,) = bench.train_pairs  # train/001_1_00_0, the same mask
+    assert bench.image(tp.query_id).file_name == "train/t1/001_1_00_0.png"
+    assert [a.bbox for a in tp.changes] == [(1.0, 1.0, 3.0, 2.0)] and tp.changes[0].segmentation
     bench2, _ = convert("vl_cmu_cd", tmp_path / "src", tmp_path / "out2", "converter.all_angles=true")
     assert len(bench2.pairs) == 2
 
@@ -234,12 +315,15 @@ def test_pcd_all_pairs_and_fold(tmp_path: Path) -> None:
         f"query/TSUNAMI/{i:08d}.jpg" for i in (12, 13)
     ]
     assert len(fold.by_role("train")) == 16
+    assert len(fold.train_pairs) == 8 and bench.train_pairs == []  # fold: null has no train split
+    for tp in fold.train_pairs:
+        q, r = fold.image(tp.query_id), fold.image(tp.reference_id)
+        assert q.file_name.replace("/t1/", "/t0/") == r.file_name and q.file_name.startswith("train/GSV/t1/")
+        assert [a.bbox for a in tp.changes] == [(0.0, 0.0, 3.0, 2.0)]
 
 
 def test_pcd_missing_subset(tmp_path: Path) -> None:
     make_pcd(tmp_path / "src")
-    import shutil
-
     shutil.rmtree(tmp_path / "src" / "TSUNAMI" / "mask")
     with pytest.raises(ConvertError, match=r"TSUNAMI/mask: missing folder"):
         convert("pcd", tmp_path / "src", tmp_path / "out")
@@ -276,6 +360,13 @@ def make_changesim(src: Path, colour: bool = False) -> None:
     train = src / "Query" / "Query_Seq_Train" / "Warehouse_0" / "Seq_0"
     _img(train / "rgb" / "0.png", 12, 16, 3)
     _img(train / "t0" / "rgb" / "0.png", 12, 16, 4)
+    v = np.full((12, 16), 5)
+    v[2:5, 6:9] = 123  # a missing box: disappeared, box [6, 2, 3, 3]
+    if colour:
+        (train / "change_segmentation").mkdir(parents=True)
+        cv2.imwrite(str(train / "change_segmentation" / "0.png"), table[v][..., ::-1].astype(np.uint8))
+    else:
+        _grey(train / "change_segmentation" / "0.png", v)
 
 
 @pytest.mark.parametrize("colour", [False, True])
@@ -290,6 +381,20 @@ def test_changesim(tmp_path: Path, colour: bool) -> None:
         ("wall", "changed", (0.0, 8.0, 2.0, 2.0)),
     ]
     assert len(bench.by_role("train")) == 2 and len(bench.pairs) == 1
+    (tp,) = bench.train_pairs
+    assert bench.image(tp.query_id).file_name == "train/Warehouse_0_Seq_0_0.png"
+    assert bench.image(tp.reference_id).file_name == "train/Warehouse_0_Seq_0_t0_0.png"
+    got = [(bench.category_name(a.category_id), a.change, a.bbox) for a in tp.changes]
+    assert got == [("box", "disappeared", (6.0, 2.0, 3.0, 3.0))]
+
+
+def test_changesim_train_sequence_needs_its_change_maps(tmp_path: Path) -> None:
+    make_changesim(tmp_path / "src")
+    shutil.rmtree(tmp_path / "src/Query/Query_Seq_Train/Warehouse_0/Seq_0/change_segmentation")
+    with pytest.raises(ConvertError, match=r"Seq_0/change_segmentation: missing folder"):
+        convert("changesim", tmp_path / "src", tmp_path / "out")
+    bench, _ = convert("changesim", tmp_path / "src", tmp_path / "out", "converter.include_train=false")
+    assert bench.train_pairs == [] and not bench.by_role("train")
 
 
 def test_changesim_unknown_change_type(tmp_path: Path) -> None:

@@ -23,13 +23,16 @@ def require_dir(path: Path, what: str) -> Path:
     return path
 
 
-def list_images(folder: Path, what: str, exts: tuple[str, ...] = IMAGE_EXTS) -> dict[str, Path]:
-    """The image files of ``folder`` by file stem, sorted. Refused: a sub-folder or a file that is not
-    an image of ``exts`` (an unknown file), and two files with one stem. Hidden files are ignored."""
+def list_images(
+    folder: Path, what: str, exts: tuple[str, ...] = IMAGE_EXTS, *, subfolders: tuple[str, ...] = ()
+) -> dict[str, Path]:
+    """The image files of ``folder`` by file stem, sorted. Refused: a sub-folder (other than the
+    ``subfolders`` named, which are left to the caller) or a file that is not an image of ``exts`` (an
+    unknown file), and two files with one stem. Hidden files are ignored."""
     require_dir(folder, what)
     out: dict[str, Path] = {}
     for p in sorted(folder.iterdir()):
-        if p.name.startswith("."):
+        if p.name.startswith(".") or (p.name in subfolders and p.is_dir()):
             continue
         if not p.is_file() or p.suffix.lower() not in exts:
             raise ConvertError(f"{p}: unknown file in {what} (expected only {', '.join(exts)} images)")

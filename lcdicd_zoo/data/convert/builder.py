@@ -20,6 +20,7 @@ from lcdicd_zoo.data.format_v1 import (
     Category,
     ImageRecord,
     Pair,
+    TrainPair,
     load_benchmark,
     make_benchmark,
     read_rgb,
@@ -41,6 +42,8 @@ class BenchmarkBuilder:
       change label; components under ``min_area_px`` pixels are dropped and counted in the notes. Each
       kept component's box is its tight pixel box, its ``area`` its pixel count, and with
       ``segmentation=rle`` its mask is kept as a COCO compressed RLE.
+    - Train pairs (format 1.3, :meth:`add_train_pair`): two aligned train images and the change map
+      of the pair, annotated by the same component rule (their counts noted apart, ``train pairs: ...``).
     - ``notes`` counts what the conversion met (pairs, dropped components, ...) for the summary.
     """
 
@@ -69,6 +72,8 @@ class BenchmarkBuilder:
         self.images: list[ImageRecord] = []
         self.pairs: list[Pair] = []
         self.annotations: list[Annotation] = []
+        self.train_pairs: list[TrainPair] = []
+        self._train_changes = 0  # train-pair change ids: their own numbering, 1..n
         self.categories: dict[str, int] = {}
         self.notes: Counter[str] = Counter()
         self.info: dict[str, Any] = {}  # keys a converter adds to info (e.g. changes_annotated)
@@ -173,26 +178,71 @@ class BenchmarkBuilder:
                 f"{source}: size mismatch: the mask is {labels.shape[1]}x{labels.shape[0]}, its image "
                 f"{self._sources[query.id]} is {query.width}x{query.height}"
             )
+        found = self._components(labels, classes, source, "")
+        for bbox, change, category, area, rle in found:
+            self.add_annotation(query, bbox, change, category, area=area, segmentation=rle)
+        self.notes["annotations"] += len(found)
+        return len(found)
+
+    def _components(
+        self, labels: np.ndarray, classes: Mapping[int, tuple[str, str]], source: Path, prefix: str
+    ) -> list[tuple[tuple[int, int, int, int], str, str, int, Any]]:
+        """(box, kind, category, pixel area, RLE or None) of each kept component of each change value,
+        counting what it found and dropped in ``notes`` (keys after ``prefix``)."""
         values = [int(v) for v in np.unique(labels) if v != 0]
         unknown = [v for v in values if v not in classes]
         if unknown:
             raise ConvertError(f"{source}: mask value(s) {unknown[:8]} mean no known change class")
-        kept = 0
+        found = []
         for v in values:
             change, category = classes[v]
             n, comp, stats = components(labels == v, self.connectivity)
             area = stats[:, 4]
             keep = np.flatnonzero(area >= self.min_area_px) + 1  # component labels
-            self.notes["change components found"] += n
-            self.notes[f"components under min_area_px={self.min_area_px} dropped"] += n - keep.size
-            self.notes["changed pixels in dropped components"] += int(area[area < self.min_area_px].sum())
+            self.notes[f"{prefix}change components found"] += n
+            self.notes[f"{prefix}components under min_area_px={self.min_area_px} dropped"] += n - keep.size
+            dropped_px = int(area[area < self.min_area_px].sum())
+            self.notes[f"{prefix}changed pixels in dropped components"] += dropped_px
             rles = label_rles(comp, keep.tolist()) if self.segmentation == "rle" and keep.size else {}
             for k in keep.tolist():
                 x, y, w, h, a = (int(s) for s in stats[k - 1])
-                self.add_annotation(query, (x, y, w, h), change, category, area=a, segmentation=rles.get(k))
-                kept += 1
-        self.notes["annotations"] += kept
-        return kept
+                found.append(((x, y, w, h), change, category, a, rles.get(k)))
+        return found
+
+    def add_train_pair(
+        self,
+        query: ImageRecord,
+        reference: ImageRecord,
+        labels: np.ndarray,
+        classes: Mapping[int, tuple[str, str]],
+        source: Path,
+    ) -> TrainPair:
+        """Two train images and the pair's change map (``labels`` in ``query``'s pixels, as in
+        :meth:`add_changes`) as a train pair (1.3); the images must have one size."""
+        for rec in (query, reference):
+            if rec.role != "train":
+                raise ValueError(f"a train pair joins train images, got image {rec.id} of role {rec.role!r}")
+        if (query.width, query.height) != (reference.width, reference.height):
+            raise ConvertError(
+                f"{self._sources[query.id]}: size mismatch: {query.width}x{query.height}, its reference "
+                f"{self._sources[reference.id]} is {reference.width}x{reference.height}"
+            )
+        if labels.shape != (query.height, query.width):
+            raise ConvertError(
+                f"{source}: size mismatch: the mask is {labels.shape[1]}x{labels.shape[0]}, its image "
+                f"{self._sources[query.id]} is {query.width}x{query.height}"
+            )
+        changes = []
+        for bbox, change, category, area, rle in self._components(labels, classes, source, "train pairs: "):
+            self._train_changes += 1
+            box = tuple(float(v) for v in bbox)
+            cid = self.category_id(category)
+            changes.append(Annotation(self._train_changes, query.id, cid, box, float(area), change, 0, rle))
+        pair = TrainPair(len(self.train_pairs) + 1, query.id, reference.id, tuple(changes))
+        self.train_pairs.append(pair)
+        self.notes["train pairs"] += 1
+        self.notes["train pairs: annotations"] += len(changes)
+        return pair
 
     # ------------------------------------------------------------------------------------------ finish
 
@@ -202,6 +252,8 @@ class BenchmarkBuilder:
             raise ConvertError(f"no query / reference pairs found: nothing to convert (output {self.root})")
         categories = [Category(i, n) for n, i in self.categories.items()]
         info = {**dict(info), **self.info}
-        bench = make_benchmark(self.root, info, self.images, categories, self.annotations, self.pairs)
+        bench = make_benchmark(
+            self.root, info, self.images, categories, self.annotations, self.pairs, self.train_pairs
+        )
         write_annotations(bench, self.root)
         return load_benchmark(self.root)

@@ -10,8 +10,9 @@ A change map's value ``v`` (a palette index or grey value; a colour-coded map is
 ``idx2color.txt``, 256 lines ``[r g b]``, line ``v`` the colour of value ``v``) holds the change type
 ``v // 50`` (0 static = unchanged, 1 new -> ``appeared``, 2 missing -> ``disappeared``, 3 rotated ->
 ``changed``, 4 replaced -> ``replaced``) and the semantic class ``v % 50`` (the category, named by
-``class_names``). ``Query_Seq_Train`` becomes role ``train`` (queries and references) unless
-``include_train`` is false; ``Query_Seq_Test`` the map and queries. Each pair is its own place.
+``class_names``). ``Query_Seq_Train`` becomes role ``train`` (queries and references), each pair a
+train pair with its change map (format 1.3), unless ``include_train`` is false; ``Query_Seq_Test`` the
+map and queries. Each test pair is its own place.
 """
 
 from __future__ import annotations
@@ -119,22 +120,22 @@ class ChangeSimConverter(Converter):
                     "rgb/": list_images(seq / "rgb", f"{tag} rgb/"),
                     "t0/rgb/": list_images(seq / "t0" / "rgb", f"{tag} t0/rgb/"),
                 }
-                if split == "test":
-                    files["change_segmentation/"] = list_images(
-                        seq / "change_segmentation", f"{tag} change_segmentation/"
-                    )
+                files["change_segmentation/"] = list_images(
+                    seq / "change_segmentation", f"{tag} change_segmentation/"
+                )
                 for i in match_stems(files, seq):
                     t1, t0 = files["rgb/"][i], files["t0/rgb/"][i]
-                    if split == "train":
-                        out.add_image(t0, f"train/{tag}_t0_{t0.name}", "train", "t0", None)
-                        out.add_image(t1, f"train/{tag}_{t1.name}", "train", "t1", None)
-                        continue
-                    ref = out.add_image(t0, f"map/{tag}_{t0.name}", "map", "t0", place)
-                    query = out.add_image(t1, f"query/{tag}_{t1.name}", "query", "t1", place)
-                    out.add_pair(query, ref, aligned=True)
                     seg = files["change_segmentation/"][i]
                     values = self._values(seg, src)
                     classes = self._classes(values, seg)
                     changed = np.where(np.isin(values, list(classes)), values, 0)
+                    if split == "train":
+                        ref = out.add_image(t0, f"train/{tag}_t0_{t0.name}", "train", "t0", None)
+                        query = out.add_image(t1, f"train/{tag}_{t1.name}", "train", "t1", None)
+                        out.add_train_pair(query, ref, changed, classes, seg)
+                        continue
+                    ref = out.add_image(t0, f"map/{tag}_{t0.name}", "map", "t0", place)
+                    query = out.add_image(t1, f"query/{tag}_{t1.name}", "query", "t1", place)
+                    out.add_pair(query, ref, aligned=True)
                     out.add_changes(query, changed, classes, seg)
                     place += 1

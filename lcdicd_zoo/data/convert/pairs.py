@@ -6,8 +6,11 @@ Layout (any of the common image extensions, mixed freely)::
     SRC/t1/<stem>.<ext>     the later image: a query
     SRC/mask/<stem>.<ext>   the change mask of the pair, in t1's pixels
     SRC/train/<name>.<ext>  optional: independent images for the generic AE (role train)
+    SRC/train/{t0,t1,mask}/<stem>.<ext>  optional: train pairs (format 1.3), the same rules as above
 
-Each pair is its own place (place = the pair's index in stem order); sessions ``t0`` / ``t1``.
+Each pair is its own place (place = the pair's index in stem order); sessions ``t0`` / ``t1``. A train
+pair's two images are train images (sessions ``t0`` / ``t1``, place unknown) and its mask the pair's
+changes in t1's pixels: what a change detector learns from.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
 from lcdicd_zoo.data.convert.converter import Converter
 
 MASK_RULES = ("nonzero", "white", "black")
+PAIR_FOLDERS = ("t0", "t1", "mask")
 
 
 def binary_change(labels: np.ndarray, rule: str) -> np.ndarray:
@@ -42,13 +46,29 @@ class PairsConverter(Converter):
 
     def convert(self, src: Path, out: BenchmarkBuilder) -> None:
         folders = {f"{k}/": list_images(src / k, f"{k}/ of a pairs folder") for k in ("t0", "t1", "mask")}
+        classes = {1: ("changed", self.category)}
         for place, stem in enumerate(match_stems(folders, src)):
             t0, t1, mask = (folders[f"{k}/"][stem] for k in ("t0", "t1", "mask"))
             ref = out.add_image(t0, f"map/{t0.name}", "map", "t0", place)
             query = out.add_image(t1, f"query/{t1.name}", "query", "t1", place)
             out.add_pair(query, ref, aligned=True)
             changed = binary_change(read_label_map(mask), self.mask_rule)
-            out.add_changes(query, changed.astype(np.int64), {1: ("changed", self.category)}, mask)
-        if (src / "train").exists():
-            for path in list_images(src / "train", "train/ of a pairs folder").values():
-                out.add_image(path, f"train/{path.name}", "train", "train", None)
+            out.add_changes(query, changed.astype(np.int64), classes, mask)
+        train = src / "train"
+        if not train.exists():
+            return
+        for path in list_images(train, "train/ of a pairs folder", subfolders=PAIR_FOLDERS).values():
+            out.add_image(path, f"train/{path.name}", "train", "train", None)
+        present = [k for k in PAIR_FOLDERS if (train / k).is_dir()]
+        if not present:
+            return
+        if len(present) < len(PAIR_FOLDERS):
+            missing = [f"train/{k}/" for k in PAIR_FOLDERS if k not in present]
+            raise ConvertError(f"{train}: train pairs need t0/, t1/ and mask/ folders; missing {missing}")
+        pairs = {f"{k}/": list_images(train / k, f"train/{k}/ of a pairs folder") for k in PAIR_FOLDERS}
+        for stem in match_stems(pairs, train):
+            t0, t1, mask = (pairs[f"{k}/"][stem] for k in PAIR_FOLDERS)
+            ref = out.add_image(t0, f"train/t0/{t0.name}", "train", "t0", None)
+            query = out.add_image(t1, f"train/t1/{t1.name}", "train", "t1", None)
+            changed = binary_change(read_label_map(mask), self.mask_rule)
+            out.add_train_pair(query, ref, changed.astype(np.int64), classes, mask)

@@ -8,7 +8,8 @@ Layout::
 
 ``<index>`` is an integer. With ``fold = k`` (0..4, the usual 5-fold protocol) the test fold holds
 the images with ``2k <= index mod 10 < 2k + 2``: those become map / query pairs, the others role
-``train``; with ``fold: null`` every pair is a map / query pair. Category ``change``, kind ``changed``.
+``train`` and train pairs (format 1.3: t1 the train query, t0 its reference, with their masks); with
+``fold: null`` every pair is a map / query pair. Category ``change``, kind ``changed``.
 """
 
 from __future__ import annotations
@@ -56,13 +57,14 @@ class PCDConverter(Converter):
                     raise ConvertError(f"{folders['t0/'][stem]}: unknown file name (expected <index>.jpg)")
                 index = int(stem)
                 t0, t1, mask = (folders[k][stem] for k in ("t0/", "t1/", "mask/"))
+                changed = binary_change(read_label_map(mask), "black").astype(np.int64)
                 if self.fold is not None and not in_test_fold(index, self.fold):
-                    out.add_image(t0, f"train/{subset}/t0/{t0.name}", "train", "t0", None)
-                    out.add_image(t1, f"train/{subset}/t1/{t1.name}", "train", "t1", None)
+                    ref = out.add_image(t0, f"train/{subset}/t0/{t0.name}", "train", "t0", None)
+                    query = out.add_image(t1, f"train/{subset}/t1/{t1.name}", "train", "t1", None)
+                    out.add_train_pair(query, ref, changed, {1: ("changed", "change")}, mask)
                     continue
                 ref = out.add_image(t0, f"map/{subset}/{t0.name}", "map", "t0", place)
                 query = out.add_image(t1, f"query/{subset}/{t1.name}", "query", "t1", place)
                 out.add_pair(query, ref, aligned=True)
-                changed = binary_change(read_label_map(mask), "black").astype(np.int64)
                 out.add_changes(query, changed, {1: ("changed", "change")}, mask)
                 place += 1

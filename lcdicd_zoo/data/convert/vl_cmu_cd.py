@@ -15,8 +15,10 @@ Binary layout::
     SRC/{train,test}/{t0,t1,mask}/<vid>_1_<seq>_<angle>.png    mask: nonzero = changed
 
 ``<angle>`` 0 is the unrotated pair; the rotated copies (augmentations) are left out unless
-``all_angles``. ``train/`` becomes role ``train``, ``test/`` the map and queries; in the raw layout the
-same holds when the ``train/`` / ``test/`` level exists, else every pair is a map / query pair.
+``all_angles``. ``train/`` becomes role ``train``, its pairs train pairs (format 1.3: t1 the train
+query, t0 its reference, the change map by the rules above), ``test/`` the map and queries; in the raw
+layout the same holds when the ``train/`` / ``test/`` level exists, else every pair is a map / query
+pair.
 """
 
 from __future__ import annotations
@@ -111,13 +113,14 @@ class VLCMUCDConverter(Converter):
                     by_time["GT/gt"][m.group(1)] = path
                 for xx in match_stems(by_time, video):
                     t0, t1, gt = (by_time[k][xx] for k in ("RGB/1_", "RGB/2_", "GT/gt"))
-                    stem = f"{video.name}_{xx}{t0.suffix}"
+                    stem, stem1 = f"{video.name}_{xx}{t0.suffix}", f"{video.name}_{xx}{t1.suffix}"
                     if split == "train":
-                        out.add_image(t0, f"train/t0/{stem}", "train", "t0", None)
-                        out.add_image(t1, f"train/t1/{video.name}_{xx}{t1.suffix}", "train", "t1", None)
+                        ref = out.add_image(t0, f"train/t0/{stem}", "train", "t0", None)
+                        query = out.add_image(t1, f"train/t1/{stem1}", "train", "t1", None)
+                        out.add_train_pair(query, ref, *self._classes(read_label_map(gt), out), gt)
                         continue
                     ref = out.add_image(t0, f"map/{stem}", "map", "t0", place)
-                    query = out.add_image(t1, f"query/{video.name}_{xx}{t1.suffix}", "query", "t1", place)
+                    query = out.add_image(t1, f"query/{stem1}", "query", "t1", place)
                     out.add_pair(query, ref, aligned=True)
                     out.add_changes(query, *self._classes(read_label_map(gt), out), gt)
                     place += 1
@@ -155,13 +158,14 @@ class VLCMUCDConverter(Converter):
                     out.notes["rotated copies left out (all_angles=false)"] += 1
                     continue
                 t0, t1, mask = (folders[f"{k}/"][stem] for k in ("t0", "t1", "mask"))
+                changed = (read_label_map(mask) > 0).astype(np.int64)
                 if split == "train":
-                    out.add_image(t0, f"train/t0/{t0.name}", "train", "t0", None)
-                    out.add_image(t1, f"train/t1/{t1.name}", "train", "t1", None)
+                    ref = out.add_image(t0, f"train/t0/{t0.name}", "train", "t0", None)
+                    query = out.add_image(t1, f"train/t1/{t1.name}", "train", "t1", None)
+                    out.add_train_pair(query, ref, changed, {1: ("changed", "change")}, mask)
                     continue
                 ref = out.add_image(t0, f"map/{t0.name}", "map", "t0", place)
                 query = out.add_image(t1, f"query/{t1.name}", "query", "t1", place)
                 out.add_pair(query, ref, aligned=True)
-                changed = (read_label_map(mask) > 0).astype(np.int64)
                 out.add_changes(query, changed, {1: ("changed", "change")}, mask)
                 place += 1
