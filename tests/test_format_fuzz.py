@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import write_small_benchmark
+from conftest import add_train_pairs, write_small_benchmark
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -34,10 +34,12 @@ json_values = st.recursive(
 )
 
 
-@pytest.fixture(scope="module")
-def valid(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+@pytest.fixture(scope="module", params=["1", "1.3"])
+def valid(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """The small benchmark as version 1, and as 1.3 with its train pairs (their records fuzzed too)."""
     root = tmp_path_factory.mktemp("fuzz") / "small"
-    return root, write_small_benchmark(root)
+    data = write_small_benchmark(root)
+    return root, add_train_pairs(root, data) if request.param == "1.3" else data
 
 
 def _paths(data: object, prefix: tuple = ()) -> list[tuple]:
