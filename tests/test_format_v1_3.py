@@ -1,4 +1,4 @@
-"""Format 1.3: train pairs (two pixel-aligned train images and their changes); older files still read."""
+"""Format 1.3: train pairs (two train images of one size and their changes); older files still read."""
 
 from __future__ import annotations
 
@@ -120,7 +120,7 @@ C1 = P0 + r", changes\[1\] \(id=2\)"
         (
             _pair(0, reference_id=3),
             P0 + r", field 'reference_id': image 3 is 20x10, the query 1 40x30; a train pair's images are "
-            r"pixel-aligned and of one size",
+            r"two images have one size",
         ),
         (
             _change(1, segmentation=_mask(slice(10, 12), slice(18, 24))),

@@ -93,7 +93,8 @@ class Pair:
 
 @dataclass(frozen=True)
 class TrainPair:
-    """Two pixel-aligned ``train`` images (1.3) and every change of ``query_id`` relative to
+    """Two ``train`` images of one size (1.3; views of one scene, pixel-aligned in the converted
+    datasets, up to camera jitter in the synthetic ones) and every change of ``query_id`` relative to
     ``reference_id``, in the train query's pixels: the supervision a change detector learns from.
 
     ``changes`` are :class:`Annotation` records with ``image_id`` = ``query_id`` and a change kind,
@@ -522,7 +523,7 @@ def _parse_train_pairs(
             raise c.fail(
                 "reference_id",
                 f"image {ref.id} is {ref.width}x{ref.height}, the query {query.id} "
-                f"{query.width}x{query.height}; a train pair's images are pixel-aligned and of one size",
+                f"{query.width}x{query.height}; a train pair's two images have one size",
             )
         if (query.id, ref.id) in ordered:
             other = ordered[(query.id, ref.id)]
