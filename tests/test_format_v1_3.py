@@ -119,8 +119,8 @@ C1 = P0 + r", changes\[1\] \(id=2\)"
         (_pair(0, query_id=20), P0 + r", field 'query_id': image 20 has role 'query'"),
         (
             _pair(0, reference_id=3),
-            P0 + r", field 'reference_id': image 3 is 20x10, the query 1 40x30; a train pair's images are "
-            r"two images have one size",
+            P0 + r", field 'reference_id': image 3 is 20x10, the query 1 40x30; a train pair's two images "
+            r"have one size",
         ),
         (
             _change(1, segmentation=_mask(slice(10, 12), slice(18, 24))),
