@@ -207,3 +207,83 @@ def test_eval_runs_lcdicd_with_proposal_detector(tiny_benchmark, tmp_path: Path,
     metrics = json.loads((out / "metrics.json").read_text())
     assert "lcdicd" in metrics["methods"]
     assert (tmp_path / "cache" / "models" / "proposal_net").is_dir()  # eval trained the missing model
+
+
+# ------------------------------------------------------------ proposal_net from train pairs (1.3)
+
+
+def _pairs_only(root: Path) -> dict:
+    """The small 1.3 benchmark (conftest.add_train_pairs) with pair 2 (query 2, reference 1) given a
+    disappeared change [5, 5, 4, 4] and a copy of pair 1's appeared box [2, 3, 10, 8]."""
+    from conftest import add_train_pairs
+
+    data = add_train_pairs(root, write_small_benchmark(root))
+    data["train_pairs"][1]["changes"] = [
+        {"id": 3, "category_id": 1, "bbox": [5, 5, 4, 4], "area": 16.0, "change": "disappeared"},
+        {"id": 4, "category_id": 1, "bbox": [2, 3, 10, 8], "area": 80.0, "change": "appeared"},
+    ]
+    _write(root, data)
+    return data
+
+
+def test_pair_object_boxes_hand_worked(tmp_path: Path) -> None:
+    """Pair 1 (query 1): appeared [2, 3, 10, 8] -> (2, 3, 12, 11) and changed [20, 10, 5, 5] ->
+    (20, 10, 25, 15) are objects of image 1. Pair 2 (query 2, reference 1): its appeared box is an
+    object of image 2; its disappeared [5, 5, 4, 4] -> (5, 5, 9, 9) one of its reference, image 1."""
+    from lcdicd_zoo.models.proposal_net.trainable import box_source, pair_object_boxes
+
+    root = tmp_path / "b"
+    _pairs_only(root)
+    bench = load_benchmark(root)
+    assert box_source(bench) == "train_pairs"
+    assert pair_object_boxes(bench) == {
+        1: [(2.0, 3.0, 12.0, 11.0), (5.0, 5.0, 9.0, 9.0), (20.0, 10.0, 25.0, 15.0)],
+        2: [(2.0, 3.0, 12.0, 11.0)],
+    }
+
+
+def test_box_source_prefers_object_boxes_and_refuses_neither(tmp_path: Path) -> None:
+    from lcdicd_zoo.errors import UserError
+    from lcdicd_zoo.models.proposal_net.trainable import box_source
+
+    root = tmp_path / "b"
+    data = _pairs_only(root)
+    data["annotations"].append(
+        {"id": 99, "image_id": 1, "category_id": 1, "bbox": [1, 2, 5, 4], "area": 20.0, "change": None}
+    )
+    _write(root, data)
+    assert box_source(load_benchmark(root)) == "object_boxes"
+    plain = tmp_path / "plain"
+    write_small_benchmark(plain)
+    with pytest.raises(UserError, match=r"no object boxes on train images .* and no train pairs \(1.3\)"):
+        box_source(load_benchmark(plain))
+
+
+def test_proposal_detector_runs_on_a_converted_folder_from_its_train_pairs(
+    tmp_path: Path, monkeypatch, caplog
+) -> None:
+    """A converted ``pairs`` folder has no object boxes but train pairs: eval with proposal=detector
+    trains proposal_net on their change boxes (the 12-px blob of pair c: 1 box on the 4 images of
+    pairs c and d), says so in the log and the model's manifest, and scores lcdicd."""
+    import logging
+
+    from test_convert import convert, make_pairs
+
+    from lcdicd_zoo.commands.eval import run as run_eval
+
+    make_pairs(tmp_path / "src", train_pairs=True)
+    bench, _ = convert("pairs", tmp_path / "src", tmp_path / "conv", "convert.min_area_px=2")
+    assert not bench.object_annotations and len(bench.train_pairs) == 2
+    monkeypatch.setenv("LCDICD_ZOO_CACHE", str(tmp_path / "cache"))
+    out = tmp_path / "run"
+    cfg = compose("eval", [
+        "data=folder", f"data.root={tmp_path / 'conv'}", "methods=[lcdicd]", "proposal=detector",
+        "feature=thumbnail", *TINY_NET, "eval.db_size=all", "eval.progress=false", "eval.n_overlays=0",
+        "eval.field.enabled=false", "trainer.enable_progress_bar=false", f"output_dir={out}",
+    ])  # fmt: skip
+    with caplog.at_level(logging.INFO, logger="lcdicd_zoo.models.proposal_net.trainable"):
+        run_eval(cfg)
+    assert "proposal_net: learns from the train pairs' change boxes (1 boxes on 4 images)" in caplog.text
+    (manifest,) = (tmp_path / "cache" / "models" / "proposal_net").glob("*/manifest.json")
+    assert json.loads(manifest.read_text())["box_source"] == "train_pairs"
+    assert "lcdicd" in json.loads((out / "metrics.json").read_text())["methods"]

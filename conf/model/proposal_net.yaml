@@ -1,5 +1,5 @@
 # @package proposal_net
-# The object-proposal network of proposal=detector: a small class-agnostic CenterNet (heat map + box size) trained from scratch on the train images' object boxes.
+# The object-proposal network of proposal=detector: a small class-agnostic CenterNet (heat map + box size) trained from scratch on the train images' object boxes (else the train pairs' change boxes).
 #   python -m lcdicd_zoo train model=proposal_net [proposal_net.max_epochs=60]
 _target_: lcdicd_zoo.models.proposal_net.trainable.ProposalNetTrainable
 _recursive_: false             # module stays a config: each fit builds a fresh, seeded network

@@ -6,8 +6,9 @@ then these, best first, clipped to the image. The network (``architecture``, ``w
 
 - ``architecture=proposal_net`` (the default): the package's own :class:`ObjectnessNet`;
   ``weights=null`` is the model ``train model=proposal_net`` fits on the benchmark's train images'
-  object boxes (the cache entry, or trained now unless ``eval.train_missing=false``), a path a state
-  dict of that network (``proposal_net.module.net``'s shape);
+  object boxes, else its train pairs' change boxes (the cache entry, or trained now unless
+  ``eval.train_missing=false``), a path a state dict of that network (``proposal_net.module.net``'s
+  shape);
 - ``architecture=<a torchvision.models.detection builder>`` (``fasterrcnn_mobilenet_v3_large_fpn``,
   ``fcos_resnet50_fpn``, ``retinanet_resnet50_fpn``, ...): ``weights=DEFAULT`` (or another weights
   name) is torchvision's file, from the torch hub cache or downloaded (offline: one error line saying

@@ -1,4 +1,5 @@
-"""``proposal_net`` as the model cache trains it: the train images' object boxes (format 1.2), one fit."""
+"""``proposal_net`` as the model cache trains it: the train images' object boxes (format 1.2), or
+where a benchmark has none, its train pairs' change boxes (1.3); one fit."""
 
 from __future__ import annotations
 
@@ -81,22 +82,57 @@ class BoxDataset(Dataset):
         return {"image": image, **targets(boxes / OUTPUT_STRIDE, (h // OUTPUT_STRIDE, w // OUTPUT_STRIDE))}
 
 
-def train_boxes(bench: Benchmark, input_size: tuple[int, int]) -> tuple[torch.Tensor, list[np.ndarray]]:
-    """Every train image at ``input_size`` (N, 3, H, W) and its object boxes scaled to it (XYXY)."""
-    records = sorted(bench.by_role("train"), key=lambda r: r.id)
-    if not bench.object_annotations:
-        raise UserError(
-            f"{bench.root}: no object boxes on train images (format 1.2, change null) to train proposal_net "
-            "on; the synthetic benchmarks have them, a real one needs them added"
-        )
+#: where a train pair's change is an object: on its query (t1) unless it disappeared from it (then on
+#: its reference, t0); ``changed`` (kind unknown, e.g. a binary mask's component) counts as the query's
+OBJECT_ON_REFERENCE = ("disappeared",)
+
+
+def pair_object_boxes(bench: Benchmark) -> dict[int, list[tuple[float, float, float, float]]]:
+    """Object boxes (XYXY, the image's pixels) of every train image in a train pair, from the pairs'
+    changes: appeared, replaced and changed boxes are objects of the pair's query, a disappeared
+    object's box one of its reference (the two images have one size, so the box carries over). An
+    image in several pairs gets each distinct box once; one in pairs without change gets none."""
+    out: dict[int, set[tuple[float, float, float, float]]] = {}
+    for tp in bench.train_pairs:
+        out.setdefault(tp.query_id, set())
+        out.setdefault(tp.reference_id, set())
+        for a in tp.changes:
+            out[tp.reference_id if a.change in OBJECT_ON_REFERENCE else tp.query_id].add(a.xyxy)
+    return {iid: sorted(boxes) for iid, boxes in sorted(out.items())}
+
+
+def box_source(bench: Benchmark) -> str:
+    """``object_boxes`` (the train images' own, 1.2) where the benchmark has them, else ``train_pairs``
+    (1.3: their change boxes); a benchmark with neither is refused."""
+    if bench.object_annotations:
+        return "object_boxes"
+    if bench.train_pairs:
+        return "train_pairs"
+    raise UserError(
+        f"{bench.root}: no object boxes on train images (format 1.2, change null) and no train pairs (1.3) "
+        "to train proposal_net on; the synthetic benchmarks have both, a converted one has train pairs "
+        "where its dataset has a train split with change masks"
+    )
+
+
+def train_boxes(bench: Benchmark, input_size: tuple[int, int]) -> tuple[torch.Tensor, list[np.ndarray], str]:
+    """The training images at ``input_size`` (N, 3, H, W), their object boxes scaled to it (XYXY) and
+    the boxes' source (:func:`box_source`): every train image with its object boxes, or every train
+    image in a train pair with :func:`pair_object_boxes` (a train image in no pair has no label)."""
+    source = box_source(bench)
+    if source == "object_boxes":
+        records = sorted(bench.by_role("train"), key=lambda r: r.id)
+        by_image = {rec.id: [a.xyxy for a in bench.annotations_of(rec.id)] for rec in records}
+    else:
+        by_image = pair_object_boxes(bench)
+        records = [bench.image(iid) for iid in by_image]
     h, w = input_size
     images, boxes = [], []
     for rec in records:
         images.append(to_tensor(bench.load_image(rec), input_size))
         scale = np.array([w / rec.width, h / rec.height] * 2, np.float32)
-        xyxy = np.array([a.xyxy for a in bench.annotations_of(rec.id)], np.float32).reshape(-1, 4)
-        boxes.append(xyxy * scale)
-    return torch.stack(images), boxes
+        boxes.append(np.array(by_image[rec.id], np.float32).reshape(-1, 4) * scale)
+    return torch.stack(images), boxes, source
 
 
 class ProposalNetTrainable:
@@ -139,7 +175,13 @@ class ProposalNetTrainable:
         self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
     ) -> dict[str, Any] | None:
         L.seed_everything(context.seed, workers=True)
-        images, boxes = train_boxes(bench, self.input_size)
+        images, boxes, source = train_boxes(bench, self.input_size)
+        what = (
+            "the train images' object boxes" if source == "object_boxes" else "the train pairs' change boxes"
+        )
+        log.info(
+            "%s: learns from %s (%d boxes on %d images)", self.name, what, sum(map(len, boxes)), len(boxes)
+        )
         train_idx, val_idx = split_train_val(len(images), self.val_fraction, context.seed)
         module: ProposalNet = instantiate(self.module)
         gen = torch.Generator().manual_seed(int(context.seed))
@@ -162,6 +204,7 @@ class ProposalNetTrainable:
             "train_images": len(train_idx),
             "val_images": len(val_idx),
             "train_boxes": int(sum(len(boxes[i]) for i in train_idx)),
+            "box_source": source,
             "fit_seconds": seconds,
             "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
         }
