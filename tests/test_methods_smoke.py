@@ -1,8 +1,8 @@
 """Every method under conf/method/ runs end to end on the tiny preset, in both settings (anomalib style).
 
 Shrunk to stay fast: 4 queries, one-epoch AEs, k = 2 cluster AEs, a 256-patch bank from 5,000
-candidates. The engine validates every LoC map (shape, finite); here each method's metrics must
-be there and sane.
+candidates, one-epoch siamese networks at 48 x 64. The engine validates every LoC map (shape,
+finite); here each method's metrics must be there and sane.
 """
 
 from __future__ import annotations
@@ -30,6 +30,11 @@ FAST = [
     "ae_baseline.init=scratch",
     "method.patch_knn.bank_size=256",
     "method.patch_knn.max_candidates=5000",
+    *(
+        f"{m}.{k}"
+        for m in ("fc_siam_diff", "fc_siam_conc", "siam_resnet")
+        for k in ("max_epochs=1", "input_size=[48,64]")
+    ),
 ]
 
 
@@ -41,7 +46,7 @@ def cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_the_smoke_test_covers_the_new_baselines() -> None:
     assert set(METHODS) >= {
         "lcdicd", "ae_baseline", "random", "oracle", "pixel_diff", "aligned_diff", "ssim_diff",
-        "feature_diff", "patch_knn", "cva", "pca_kmeans",
+        "feature_diff", "patch_knn", "cva", "pca_kmeans", "fc_siam_diff", "fc_siam_conc", "siam_resnet",
     }  # fmt: skip
 
 
@@ -64,6 +69,9 @@ def test_every_method_runs_on_the_tiny_preset(
         "feature_diff",
         "cva",
         "pca_kmeans",
+        "fc_siam_diff",
+        "fc_siam_conc",
+        "siam_resnet",
     }
     assert (m["lcd"] is not None) == (retrieves and setting == "simultaneous")
     if cfg.method[method].get("registration") is not None:

@@ -78,6 +78,9 @@ class EvalConfig(Common):
     bow_vocab: Component  # feature=bow's vocabulary (conf/model/bow_vocab.yaml)
     proposal_net: Component  # proposal=detector's network (conf/model/proposal_net.yaml)
     place_net: Component  # feature=place_net's network (conf/model/place_net.yaml)
+    fc_siam_diff: Component  # method=fc_siam_diff's network (conf/model/fc_siam_diff.yaml)
+    fc_siam_conc: Component  # method=fc_siam_conc's network (conf/model/fc_siam_conc.yaml)
+    siam_resnet: Component  # method=siam_resnet's network (conf/model/siam_resnet.yaml)
     proposal: Component
     feature: Component
     fusion: Component
