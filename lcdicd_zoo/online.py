@@ -9,7 +9,6 @@ and refuse a map made with another feature extractor or proposal method (docs/ar
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import time
 from collections.abc import Sequence
@@ -30,14 +29,24 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.data.tensors import to_tensor
-from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
 from lcdicd_zoo.proposals.base import prepare_proposal
 from lcdicd_zoo.retrieval.database import FeatureDatabase
+from lcdicd_zoo.store.outputs import publish, temp_folder, why_not_replaceable
 
 FORMAT_VERSION = 1
 MANIFEST = "manifest.json"
 FEATURES = "features.pt"
+
+
+def _saved_map_files(folder: Path) -> set[str] | None:
+    """The files a saved map may hold, when ``folder``'s manifest is a saved map's; else None."""
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text())
+    except (OSError, ValueError):
+        return None
+    return {MANIFEST, FEATURES} if isinstance(manifest, dict) and "format_version" in manifest else None
 
 
 @dataclass
@@ -128,31 +137,33 @@ class SLAMMap:
         }
 
     def save(self, folder: str | Path) -> Path:
-        """Write the map to ``folder`` atomically (a sibling temporary folder renamed into place)."""
+        """Write the map to ``folder`` atomically (a sibling temporary folder renamed into place). An
+        existing ``folder`` is replaced only when it is empty or a saved map holding nothing else; any
+        other folder or a file there is refused (docs/architecture.md §9.1)."""
         folder = Path(folder)
-        tmp = folder.with_name(f".{folder.name}.tmp-{os.getpid()}")
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        db = self.detector.index.database
-        if db is not None:
-            data = {"ids": db.ids.cpu(), "feats": db.feats.cpu()}
-            if db.valid is not None:  # a ragged map: which part slots are real
-                data["valid"] = db.valid.cpu()
-            torch.save(data, tmp / FEATURES)
-        manifest = {
-            "format_version": FORMAT_VERSION,
-            **self._fingerprints(),
-            "num_images": self.num_images,
-            "next_id": self._next_id,
-            "meta": {str(k): v for k, v in self.meta.items()},
-        }
-        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=2, sort_keys=True))
-        old = folder.with_name(f".{folder.name}.old-{os.getpid()}")
-        if folder.exists():
-            folder.rename(old)
-        tmp.rename(folder)
-        shutil.rmtree(old, ignore_errors=True)
-        return folder
+        problem = why_not_replaceable(folder, "SLAMMap.save", _saved_map_files)
+        if problem is not None:
+            raise UserError(f"SLAMMap.save: {problem}; name another folder")
+        tmp = temp_folder(folder)
+        try:
+            db = self.detector.index.database
+            if db is not None:
+                data = {"ids": db.ids.cpu(), "feats": db.feats.cpu()}
+                if db.valid is not None:  # a ragged map: which part slots are real
+                    data["valid"] = db.valid.cpu()
+                torch.save(data, tmp / FEATURES)
+            manifest = {
+                "format_version": FORMAT_VERSION,
+                **self._fingerprints(),
+                "num_images": self.num_images,
+                "next_id": self._next_id,
+                "meta": {str(k): v for k, v in self.meta.items()},
+            }
+            (tmp / MANIFEST).write_text(json.dumps(manifest, indent=2, sort_keys=True))
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        return publish(tmp, folder, None)
 
     @classmethod
     def load(cls, folder: str | Path, overrides: Sequence[str] | SLAMMap = ()) -> SLAMMap:

@@ -2,13 +2,14 @@
 
 The converter is ``conf/converter/<format>.yaml`` (the first argument picks it); ``convert.*`` holds
 what every converter shares. The folder is written next to DST under a temporary name and renamed
-when it is complete and validated, so a refused layout leaves nothing behind.
+when it is complete and validated, so a refused layout leaves nothing behind. DST follows the
+written-output contract (docs/architecture.md §9.1): it must lie apart from SRC, and an existing DST
+is replaced (``convert.overwrite=true``) only when it is a previous conversion's output.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from pathlib import Path
 from typing import Any
@@ -19,7 +20,11 @@ from omegaconf import DictConfig, OmegaConf
 from lcdicd_zoo.data.convert import BenchmarkBuilder, Converter, ConvertError
 from lcdicd_zoo.data.format_v1 import load_benchmark
 from lcdicd_zoo.data.summary import report_text
+from lcdicd_zoo.store.outputs import check_apart, publish, temp_folder, why_not_replaceable
 from lcdicd_zoo.tables import Table
+
+#: the kind of output ``convert`` writes (its marker, docs/architecture.md §9.1)
+KIND = "convert"
 
 
 def notes_table(notes: dict[str, int]) -> Table:
@@ -44,40 +49,39 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     src, dst = Path(str(c.src)).expanduser(), Path(str(c.dst)).expanduser()
     if not src.is_dir():
         raise ConvertError(f"{src}: source folder missing")
-    if dst.exists() and (not dst.is_dir() or any(dst.iterdir())):
-        if not c.overwrite:
-            raise ConvertError(f"{dst}: output exists and is not empty (convert.overwrite=true replaces it)")
-    if dst.resolve() == src.resolve() or src.resolve() in dst.resolve().parents:
-        raise ConvertError(f"{dst}: the output must lie outside the source folder {src}")
+    check_apart(src, dst, "convert DST")
+    problem = why_not_replaceable(dst, KIND)
+    if problem is not None:
+        raise ConvertError(f"convert DST: {problem}; name another folder")
+    if dst.is_dir() and any(dst.iterdir()) and not c.overwrite:
+        raise ConvertError(
+            f"convert DST: {dst} holds a previous conversion (convert.overwrite=true replaces it)"
+        )
     converter = instantiate(cfg.converter)
     if not isinstance(converter, Converter):
         raise ConvertError(f"converter._target_ built a {type(converter).__name__}, not a Converter")
     fmt = converter_name(cfg)
-    tmp = dst.with_name(f"{dst.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    builder = BenchmarkBuilder(
-        tmp,
-        images=str(c.images),
-        min_area_px=int(c.min_area_px),
-        connectivity=int(c.connectivity),
-        segmentation=str(c.segmentation),
-    )
     info = {
         "name": str(c.name or f"{fmt}-{src.name}"),
         "source": {"format": fmt, "folder": str(src.resolve())},
         "converter": OmegaConf.to_container(cfg.converter, resolve=True),
     }
+    tmp = temp_folder(dst)
     try:
+        builder = BenchmarkBuilder(
+            tmp,
+            images=str(c.images),
+            min_area_px=int(c.min_area_px),
+            connectivity=int(c.connectivity),
+            segmentation=str(c.segmentation),
+        )
         converter.convert(src, builder)
         builder.finish(info)
-        if dst.exists():
-            shutil.rmtree(dst)
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        tmp.rename(dst)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    bench = load_benchmark(dst, check_images=False)  # validated, images decoded, before the rename
+    publish(tmp, dst, KIND)
+    bench = load_benchmark(dst, check_images=False)  # validated and decoded by finish, before the rename
     notes = dict(builder.notes)
     text = report_text(bench, f"converted from {fmt} `{src}`")
     text += "\n" + notes_table(notes).to_markdown() + "\n"

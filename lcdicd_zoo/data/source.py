@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import os
+import shutil
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -15,10 +16,13 @@ from lcdicd_zoo.data.content import content_digest, index_for
 from lcdicd_zoo.data.format_v1 import Benchmark, load_benchmark, write_benchmark
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.store import StatIndex, obtain
+from lcdicd_zoo.store.outputs import check_apart, publish, temp_folder, why_not_replaceable
 
 log = logging.getLogger(__name__)
 
 CACHE_ENV = "LCDICD_ZOO_CACHE"
+#: the kind of output ``data.export_dir`` holds (its marker, docs/architecture.md §9.1)
+EXPORT_KIND = "data.export_dir"
 
 
 def default_cache_dir() -> Path:
@@ -105,11 +109,23 @@ def load_from_config(
 ) -> tuple[Benchmark, LoadReport]:
     """Load the benchmark the ``data`` config names; export it when ``data.export_dir`` is set.
 
+    The export follows the written-output contract (docs/architecture.md §9.1): ``data.export_dir``
+    must lie apart from the benchmark's folder and be missing, empty or a previous export (replaced
+    by rename), else it is refused before the benchmark is loaded.
+
     A cached synthetic benchmark is verified against its manifest (every file's sha256); a damaged
     one is regenerated, or refused with ``on_mismatch="refuse"``. Either way the benchmark's content
     hash (:func:`lcdicd_zoo.data.content.content_digest`) is computed here, once.
     """
     kind = data_cfg.get("kind")
+    export_dir = data_cfg.get("export_dir")
+    out = Path(export_dir).expanduser() if export_dir else None
+    if out is not None:
+        problem = why_not_replaceable(out, EXPORT_KIND)
+        if problem is not None:
+            raise ConfigError(f"data.export_dir: {problem}; name another folder")
+        if kind == "folder" and data_cfg.get("root"):
+            check_apart(Path(data_cfg["root"]), out, "data.export_dir")
     if kind == "synthetic":
         bench, report = _load_synthetic(data_cfg, progress, on_mismatch)
     elif kind == "folder":
@@ -124,14 +140,16 @@ def load_from_config(
         report = LoadReport("folder", bench.root, False, time.perf_counter() - t0)
     else:
         raise ConfigError(f"data.kind must be 'synthetic' or 'folder', got {kind!r}")
-    export_dir = data_cfg.get("export_dir")
-    if export_dir:
-        out = Path(export_dir).expanduser()
-        if out.resolve() == bench.root.resolve():  # rewriting it would change a (cached) entry's bytes
-            log.info("data.export_dir: %s is the benchmark's own folder; nothing to write", out)
-        else:
-            if (out / "annotations.json").exists():
-                log.info("data.export_dir: overwriting the benchmark in %s", out)
-            write_benchmark(bench, out)
+    if out is not None:
+        check_apart(bench.root, out, "data.export_dir")
+        replacing = out.is_dir() and any(out.iterdir())
+        tmp = temp_folder(out)
+        try:
+            write_benchmark(bench, tmp)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        publish(tmp, out, EXPORT_KIND)
+        log.info("data.export_dir: %s %s", "replaced the previous export in" if replacing else "wrote", out)
         report.exported_to = out
     return bench, report
