@@ -29,7 +29,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from lcdicd_zoo.errors import ConfigError, UserError
+from lcdicd_zoo.errors import ConfigError, UserError, load_refusal
 from lcdicd_zoo.features.base import FeatureExtractor, file_digest
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
@@ -45,7 +45,7 @@ def read_state_dict(path: Path, what: str) -> dict[str, torch.Tensor]:
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's to fix
-        raise UserError(f"{what}: not a readable torch state dict ({type(exc).__name__}: {exc})") from None
+        raise UserError(f"{what}: not a readable torch state dict ({load_refusal(exc)})") from None
     if isinstance(payload, dict) and isinstance(payload.get("state_dict"), dict):
         payload = payload["state_dict"]
     if not isinstance(payload, dict):

@@ -7,6 +7,12 @@ draws from (the DataLoader draws its base seed and its permutation from torch's 
 from its own ``generator``), so :class:`RandomStateCheckpoint` saves the torch, NumPy and Python
 random states and the loader's generator in the checkpoint, and puts them back when Lightning
 restores it, before the first resumed epoch's iterator is created.
+
+Nothing in a checkpoint can run code when it is read back (docs/architecture.md §4): every checkpoint
+holds tensors and plain Python values only (:class:`PlainCheckpoint` drops the module's
+hyperparameters, which hold the optimiser's ``_partial_`` target and are not needed to resume), and a
+``resume.ckpt`` is read with ``weights_only=True`` before the fit is handed it; one that does not load
+so (a planted pickle, a truncated file, one written by an older version) is refused by name.
 """
 
 from __future__ import annotations
@@ -21,17 +27,44 @@ import numpy as np
 import torch
 from lightning.pytorch.callbacks import Callback
 
+from lcdicd_zoo.errors import UserError, load_refusal
+
 log = logging.getLogger(__name__)
 
 RESUME = "resume.ckpt"
 
 
 def resume_checkpoint(folder: Path | None) -> Path | None:
-    """``folder/resume.ckpt`` when a previous (killed) fit left one there."""
+    """``folder/resume.ckpt`` when a previous (killed) fit left one there, checked to load with
+    ``weights_only=True`` (:func:`check_plain`)."""
     if folder is None:
         return None
     path = Path(folder) / RESUME
-    return path if path.is_file() else None
+    if not path.is_file():
+        return None
+    check_plain(path, "resume checkpoint")
+    return path
+
+
+def check_plain(path: Path, what: str) -> None:
+    """Refuse ``path`` unless it loads with ``weights_only=True`` (tensors and plain values: no code)."""
+    try:
+        torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - any file that does not load so is refused the same way
+        raise UserError(
+            f"{path}: refused as a {what}: {load_refusal(exc)}; delete it to train from the start"
+        ) from None
+
+
+class PlainCheckpoint(Callback):
+    """Keeps every checkpoint loadable with ``weights_only=True``: drops the module's hyperparameters
+    (Lightning stores ``save_hyperparameters()`` there, here the optimiser's and scheduler's
+    ``_partial_`` targets: pickled classes), which resuming a fit does not read."""
+
+    def on_save_checkpoint(self, trainer, pl_module, checkpoint: dict[str, Any]) -> None:  # noqa: ANN001
+        for key in (pl_module.CHECKPOINT_HYPER_PARAMS_KEY, pl_module.CHECKPOINT_HYPER_PARAMS_NAME,
+                    pl_module.CHECKPOINT_HYPER_PARAMS_TYPE):  # fmt: skip
+            checkpoint.pop(key, None)
 
 
 class RandomStateCheckpoint(Callback):

@@ -6,7 +6,7 @@ it), so ``trainer.max_epochs`` must stay null; any other value is refused, like 
 ourselves: a CSV logger (and TensorBoard when installed), a ModelCheckpoint with ``last.ckpt``, and
 ``default_root_dir``. Commands call :func:`trainer_kwargs` before any work, so a bad key fails first.
 A fit whose checkpoint folder holds a ``resume.ckpt`` (the latest epoch of a killed run) resumes from it
-(:mod:`lcdicd_zoo.training.resume`).
+(:mod:`lcdicd_zoo.training.resume`; read with ``weights_only=True``, nothing in it can run code).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from torch.utils.data import DataLoader
 
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.training.resume import RESUME, RandomStateCheckpoint, resume_checkpoint
+from lcdicd_zoo.training.resume import RESUME, PlainCheckpoint, RandomStateCheckpoint, resume_checkpoint
 
 RESERVED = ("logger", "callbacks", "default_root_dir", "enable_checkpointing", "max_epochs", "max_steps")
 log = logging.getLogger(__name__)
@@ -101,10 +101,11 @@ def build_trainer(
         save_on_train_epoch_end=True,
         enable_version_counter=False,
     )
+    plain = PlainCheckpoint()  # every checkpoint loads with weights_only=True
     return L.Trainer(
         default_root_dir=str(root_dir),
         logger=loggers,
-        callbacks=[RandomStateCheckpoint(generators), *callbacks, *([] if lean else [best]), resume],
+        callbacks=[RandomStateCheckpoint(generators), *callbacks, *([] if lean else [best]), resume, plain],
         enable_checkpointing=True,
         **kwargs,
     )
@@ -144,11 +145,10 @@ def fit(
         if resume is not None:
             log.info("resuming the fit from %s", resume)
         resume_kwargs: dict[str, Any] = {}
-        if resume is not None:
+        if resume is not None:  # checked by resume_checkpoint; Lightning reads it the same safe way
             resume_kwargs["ckpt_path"] = str(resume)
-            if "weights_only" in inspect.signature(trainer.fit).parameters:
-                # our own checkpoint in the cache; its hyperparameters hold the optimizer's partial
-                resume_kwargs["weights_only"] = False
+            if "weights_only" in inspect.signature(trainer.fit).parameters:  # Lightning >= 2.4
+                resume_kwargs["weights_only"] = True
         t0 = time.perf_counter()
         trainer.fit(module, train_dataloaders=train_loader, val_dataloaders=val_loader, **resume_kwargs)
     finally:

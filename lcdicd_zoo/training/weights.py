@@ -7,7 +7,7 @@ from typing import TypeVar
 
 import torch
 
-from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.errors import UserError, load_refusal
 
 Net = TypeVar("Net", bound=torch.nn.Module)
 
@@ -20,6 +20,9 @@ def load_network_file(cls: type[Net], path: Path, map_location: str = "cpu") -> 
         raise UserError(f"{path}: no trained weights there")
     try:
         payload = torch.load(path, map_location=map_location, weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - a pickle of code, a truncated file: the same refusal
+        raise UserError(f"{path}: not a readable weights file ({load_refusal(exc)})") from None
+    try:
         net = cls(**payload["network"])
         net.load_state_dict(payload["state_dict"])
     except Exception as exc:  # noqa: BLE001 - any unreadable file is the same user-facing fault
