@@ -4,16 +4,20 @@ Runs one detector on a user's images, no annotations needed. The map is a folder
 into a format-v1 folder under the run's output, :mod:`lcdicd_zoo.data.image_folder`) or a format-v1
 benchmark (its map images are the database, its train images train the generic AE). Models come from
 the cache as in ``eval`` (or are trained now, on the benchmark's train images or, for a plain folder,
-on the map's images; logged). Per query, under ``<output>/<query stem>/``: ``overlay.png`` (query |
-LoC heat map over it with the change boxes | best hypothesis), ``loc.npy`` (float32 (H, W) LoC at the
-query's size) and ``changes.json`` (change boxes with scores, hypotheses with scores, timings).
+on the map's images; logged). A query folder is walked with its sub-folders. Per query, under
+``<output>/<name>/`` (:func:`output_names`: from its path relative to ``query=``, sanitised, unique):
+``overlay.png`` (query | LoC heat map over it with the change boxes | best hypothesis), ``loc.npy``
+(float32 (H, W) LoC at the query's size) and ``changes.json`` (change boxes with scores, hypotheses
+with scores, timings).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import time
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -46,10 +50,46 @@ def method_name(cfg: DictConfig) -> str:
     return str(cfg.method._target_).rsplit(".", 1)[-1]
 
 
-def output_names(paths: list[Path]) -> list[str]:
-    """One folder name per query: its stem, or stem_ext where two queries share a stem."""
-    stems = [p.stem for p in paths]
-    return [f"{p.stem}_{p.suffix.lstrip('.')}" if stems.count(p.stem) > 1 else p.stem for p in paths]
+MAP_FOLDER, ARTEFACTS, PREDICTIONS = "map_benchmark", "artefacts", "predictions.json"
+#: a query's output folder never takes the name of what else a run writes at the top of its folder
+RESERVED = (MAP_FOLDER, ARTEFACTS)
+MAX_NAME = 100  # characters of a name before it is cut and given a hash of its path
+
+
+def _safe(text: str) -> str:
+    """Letters, digits, ``-`` and ``_`` kept, anything else (``.``, ``/``, spaces, ...) made ``_``."""
+    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in text)
+
+
+def output_names(paths: list[Path], root: Path | None = None) -> list[str]:
+    """One output folder name per query, distinct and safe: the path relative to ``root`` (the
+    ``query=`` folder; a lone file: its name) without its extension, sub-folders joined by ``__``,
+    every character but letters, digits, ``-`` and ``_`` made ``_`` (so no name is hidden, ``.``,
+    ``..`` or a path). Where two names agree (ignoring case: case-insensitive file systems) or a
+    name is one of :data:`RESERVED`, the extension is added (``a_png``, ``a_jpg``); where they still
+    agree, ``_2``, ``_3``, ... in path order. E.g. ``[a.png, a.jpg, sub/a.png, ...png]`` ->
+    ``[a_png, a_jpg, sub__a, __]``."""
+    rels = [p.relative_to(root) if root is not None else Path(p.name) for p in paths]
+    base = []
+    for rel in rels:
+        name = "__".join(_safe(part) for part in (*rel.parent.parts, rel.stem)) or "_"
+        if len(name) > MAX_NAME:
+            name = f"{name[:MAX_NAME]}_{hashlib.sha256(rel.as_posix().encode()).hexdigest()[:8]}"
+        base.append(name)
+    folded = Counter(n.casefold() for n in base)
+    reserved = {r.casefold() for r in RESERVED}
+    wanted = [
+        f"{n}_{_safe(rel.suffix.lstrip('.'))}" if folded[n.casefold()] > 1 or n.casefold() in reserved else n
+        for n, rel in zip(base, rels, strict=True)
+    ]
+    taken, names = set(reserved), []
+    for name in wanted:
+        unique, k = name, 2
+        while unique.casefold() in taken:
+            unique, k = f"{name}_{k}", k + 1
+        taken.add(unique.casefold())
+        names.append(unique)
+    return names
 
 
 def heat_rgb(loc: np.ndarray, rng: ScoreRange) -> np.ndarray:
@@ -94,9 +134,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     out_dir.mkdir(parents=True, exist_ok=True)
     name = method_name(cfg)
     detector = build_detector(cfg)
-    queries = image_files(Path(str(cfg.query)).expanduser(), "query")
+    query = Path(str(cfg.query)).expanduser()
+    queries = image_files(query, "query", recursive=True)
     images = [read_rgb(p, context="query image") for p in queries]  # every query decodes before any work
-    bench: Benchmark = folder_map(Path(str(cfg.map)).expanduser(), out_dir / "map_benchmark")
+    bench: Benchmark = folder_map(Path(str(cfg.map)).expanduser(), out_dir / MAP_FOLDER)
     map_ids = torch.tensor(sorted(im.id for im in bench.by_role("map")), dtype=torch.long)
     if not map_ids.numel():
         raise ConfigError(f"{bench.root}: the map has no map images")
@@ -109,7 +150,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     context = RunContext(
         seed=int(cfg.seed),
         device=str(cfg.eval.device),
-        work_dir=out_dir / "artefacts" / name,
+        work_dir=out_dir / ARTEFACTS / name,
         train_missing=bool(cfg.eval.train_missing),
         trainer=trainer,
         cache_dir=cfg.cache_dir,
@@ -137,7 +178,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
     summary = []
     for path, rgb, folder, (pred, loc, total) in zip(
-        queries, images, output_names(queries), preds, strict=True
+        queries, images, output_names(queries, query if query.is_dir() else None), preds, strict=True
     ):
         qdir = out_dir / folder
         qdir.mkdir(parents=True, exist_ok=True)
@@ -199,6 +240,6 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         "prepare_s": prepare_s,
         "queries": summary,
     }
-    (out_dir / "predictions.json").write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+    (out_dir / PREDICTIONS).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     print(f"outputs: {out_dir}")
     return result

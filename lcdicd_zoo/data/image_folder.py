@@ -30,24 +30,35 @@ from lcdicd_zoo.data.format_v1 import (
 IMAGE_EXTS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
 
 
-def image_files(path: Path, what: str) -> list[Path]:
-    """``path`` itself when it is a file, else the image files of the folder (sorted; hidden files
-    ignored); a sub-folder or a file of another kind is refused by name."""
+def image_files(path: Path, what: str, *, recursive: bool = False) -> list[Path]:
+    """``path`` itself when it is a file, else the image files of the folder (sorted; hidden files and
+    folders ignored); a file of another kind is refused by name, and so is a sub-folder unless
+    ``recursive`` (then its images are listed too, in path order; links to folders are refused)."""
     if path.is_file():
         return [path]
     if not path.is_dir():
         raise FormatError(f"{path}: {what} not found (an image file or a folder of images)")
+    files = _images_in(path, what, recursive)
+    if not files:
+        raise FormatError(f"{path}: no images in the {what} folder")
+    return files
+
+
+def _images_in(folder: Path, what: str, recursive: bool) -> list[Path]:
     files = []
-    for p in sorted(path.iterdir()):
+    for p in sorted(folder.iterdir()):
         if p.name.startswith("."):
+            continue
+        if recursive and p.is_dir() and p.is_symlink():
+            raise FormatError(f"{p}: a link to a folder ({what} folders are walked without following them)")
+        if recursive and p.is_dir():
+            files.extend(_images_in(p, what, recursive))
             continue
         if not p.is_file() or p.suffix.lower() not in IMAGE_EXTS:
             raise FormatError(
                 f"{p}: not an image file ({what} folders hold only {', '.join(IMAGE_EXTS)} files)"
             )
         files.append(p)
-    if not files:
-        raise FormatError(f"{path}: no images in the {what} folder")
     return files
 
 
