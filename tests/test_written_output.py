@@ -288,6 +288,44 @@ def test_export_dir_replaces_its_own_export_only(tmp_path: Path, small_benchmark
     assert snapshot(small_benchmark) == before
 
 
+# ---------------------------------------------------------------------------------- 1. export out=
+
+
+def test_export_out_refuses_a_folder_it_did_not_write(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, small_benchmark: Path
+) -> None:
+    """``export out=<a folder of the user's with a manifest.json of its own>``: exit 2 before any work
+    (no model trained, the run folder gone), the folder unchanged."""
+    pytest.importorskip("onnxruntime")
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "manifest.json").write_text('{"kind": "my own"}')
+    (out / "model.onnx").write_bytes(b"my model")
+    before, run_dir = snapshot(out), tmp_path / "run"
+    code, text = run_cli(
+        ["export", f"out={out}", "data=folder", f"data.root={small_benchmark}", f"hydra.run.dir={run_dir}"],
+        tmp_path, monkeypatch,
+    )  # fmt: skip
+    assert code == 2 and len(error_lines(text)) == 1, text
+    assert f"error: out: {out} is not empty and is not a folder export wrote; name another folder" in text
+    assert snapshot(out) == before and not run_dir.exists() and not leftovers(tmp_path)
+
+
+def test_export_replaces_a_previous_export_holding_only_its_files(tmp_path: Path) -> None:
+    """A previous export is its manifest (kind onnx_export) and the files its graphs list; a file
+    added beside them makes it the user's."""
+    from lcdicd_zoo.commands.export import export_files
+
+    out = tmp_path / "onnx"
+    out.mkdir()
+    (out / "manifest.json").write_text(json.dumps({"kind": "onnx_export", "graphs": [{"file": "a.onnx"}]}))
+    (out / "a.onnx").write_bytes(b"graph")
+    assert export_files(out) == {"manifest.json", "a.onnx"}
+    assert why_not_replaceable(out, "export", export_files) is None
+    (out / "notes.txt").write_text("mine")
+    assert "holds notes.txt, which export did not write" in why_not_replaceable(out, "export", export_files)
+
+
 # ------------------------------------------------------------------------------- 1. SLAMMap.save
 
 

@@ -5,12 +5,16 @@ eval would use for the same data and ``<name>.*`` overrides (the cache, else tra
 ``feature=<name>``: any feature extractor, prepared as eval prepares it, as one image + boxes graph.
 Every graph is run by onnxruntime on real benchmark images and compared with torch; ``manifest.json``
 records the files, their inputs and outputs, the parity figures and where the weights came from.
+``out=`` follows the written-output contract (docs/architecture.md §9.1): missing, empty or a previous
+export (only its manifest and the files it lists), else refused before any work; written into a
+temporary sibling and renamed into place.
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import shutil
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -33,6 +37,7 @@ from lcdicd_zoo.export.onnx_io import export_graph, require_runtime
 from lcdicd_zoo.proposals import prepare_proposal, proposal_boxes
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.store import read_manifest
+from lcdicd_zoo.store.outputs import publish, temp_folder, why_not_replaceable
 from lcdicd_zoo.training import find_or_fit
 
 log = logging.getLogger(__name__)
@@ -49,6 +54,17 @@ def pick_samples(bench: Benchmark, proposal: Any, n: int) -> ExportSamples:
     return ExportSamples(picks, images, boxes)
 
 
+def export_files(folder: Path) -> set[str] | None:
+    """The files of a previous export in ``folder`` (its manifest and the files it lists), else None."""
+    try:
+        manifest = json.loads((folder / "manifest.json").read_text(encoding="utf-8"))
+        if manifest.get("kind") != "onnx_export":
+            return None
+        return {"manifest.json", *(str(g["file"]) for g in manifest["graphs"])}
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return None
+
+
 def _build(node: DictConfig, key: str) -> Any:
     try:
         return instantiate(node)
@@ -61,6 +77,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     validate("export", cfg, model=name)
     require_runtime()
     out = Path(cfg.out).expanduser()
+    problem = why_not_replaceable(out, "export", export_files)
+    if problem is not None:
+        raise ConfigError(f"out: {problem}; name another folder")
     bench, _ = load_from_config(cfg.data, progress=True, on_mismatch=str(cfg.cache_on_mismatch))
     context = RunContext(
         seed=int(cfg.seed),
@@ -74,8 +93,12 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     prepare_proposal(proposal, bench, context)  # detector: its network from the cache, or trained now
     samples = pick_samples(bench, proposal, int(cfg.export.n_samples))
     graphs, source = _graphs(cfg, name, bench, context, samples)
-    out.mkdir(parents=True, exist_ok=True)
-    records = [export_graph(g, out, int(cfg.export.opset), float(cfg.export.atol)) for g in graphs]
+    tmp = temp_folder(out)
+    try:
+        records = [export_graph(g, tmp, int(cfg.export.opset), float(cfg.export.atol)) for g in graphs]
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
     manifest = {
         "kind": "onnx_export",
         "exported": source,
@@ -88,8 +111,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         "versions": {p: _version(p) for p in ("torch", "onnx", "onnxruntime", "lcdicd_zoo")},
         "graphs": records,
     }
-    path = out / "manifest.json"
-    path.write_text(json.dumps(manifest, indent=1, default=str) + "\n", encoding="utf-8")
+    (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1, default=str) + "\n", encoding="utf-8")
+    publish(tmp, out, None)
     for r in records:
         p = r["parity"]
         diffs = ", ".join(f"{k} {v:.2e}" for k, v in p["max_abs_diff"].items())

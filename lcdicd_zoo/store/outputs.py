@@ -1,9 +1,11 @@
 """The written-output contract (docs/architecture.md §9.1): what a command may write and replace.
 
-A command writes a folder the user named (``convert``'s DST, ``data.export_dir``) into a temporary
-sibling of its own (``.<name>.tmp-<pid>-<random>``) and publishes it by one rename. It replaces an
-existing folder only when that folder is empty or is its own kind of output holding nothing it did
-not write: :data:`MARKER`, written last into every such folder, names the kind and lists every file.
+A command writes a folder the user named (``convert``'s DST, ``data.export_dir``, ``export out=``,
+``SLAMMap.save``) into a temporary sibling of its own (``.<name>.tmp-<pid>-<random>``) and publishes
+it by one rename. It replaces an existing folder only when that folder is empty or is its own kind
+of output holding nothing it did not write: :data:`MARKER`, written last into such a folder, names
+the kind and lists every file (an output with a record of its own, an export's or a saved map's
+manifest, is recognised by that instead).
 A folder that is the source, inside it or around it is refused before any work. Nothing temporary
 (``.tmp-``, ``.old-``) is left behind on success or failure.
 """
