@@ -131,7 +131,7 @@ def test_sigkill_then_rerun_the_train_command(tmp_path: Path) -> None:
         time.sleep(0.02)
     os.killpg(first.pid, signal.SIGKILL)
     first.wait()
-    ckpt = torch.load(next(models.glob("*.partial/resume.ckpt")), weights_only=False)
+    ckpt = torch.load(next(models.glob("*.partial/resume.ckpt")), weights_only=True)  # plain values only
     assert ckpt["epoch"] < 24 and not [p for p in models.iterdir() if p.name[0] != "." and "." not in p.name]
     second = subprocess.run([*cmd, f"hydra.run.dir={tmp_path / 'r2'}"], cwd=tmp_path, env=env,
                             capture_output=True, text=True, timeout=600)  # fmt: skip
