@@ -5,7 +5,8 @@
 eval.db_size=all`` run on main at a66d4a8 (before the first reshaping; the AE baseline's budget and
 init then: ``PAPER_AE``), less what legitimately differs between runs (timings, paths; the composed
 config and group choices, whose layout the reshaping changed by design; whether the benchmark came
-from the cache). The machine it was made on was not recorded.
+from the cache). The machine it was made on was not recorded (the zoo cards of that time name a 2-core
+Intel Xeon).
 
 Training and evaluation are seeded and deterministic on CPU, but the floats depend on the CPU as well
 as on the packages and the thread count: torch, MKL and OpenCV pick SIMD kernels (AVX2, AVX-512, a

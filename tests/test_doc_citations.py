@@ -3,7 +3,8 @@ benchmarks, cards and docs cite exists, and every in-page link of the README res
 
 Citations take these forms: ``README, "Section"``, ``README section "Section"``, ``README "Section"``,
 ``README's "Section"`` (a heading of any level in README.md, its text up to any trailing punctuation),
-and ``§N`` / ``§N.M`` (docs/architecture.md's ``## N. ...`` headings and ``**N.M ...**`` paragraphs).
+and ``§N`` / ``§N.M`` (docs/architecture.md's ``## N. ...`` / ``### N.M ...`` headings and ``**N.M ...**``
+paragraphs).
 """
 
 from __future__ import annotations
@@ -37,9 +38,10 @@ def readme_headings(text: str) -> set[str]:
 
 
 def architecture_sections(text: str) -> set[str]:
-    """docs/architecture.md's numbers: ``## 6. The algorithms`` gives "6", ``**6.5 Fusion**`` "6.5"."""
+    """docs/architecture.md's numbers: ``## 6. The algorithms`` gives "6", ``**6.5 Fusion**`` and
+    ``### 9.1 The written-output contract`` "6.5" and "9.1"."""
     top = re.findall(r"^## (\d+)\. ", text, flags=re.M)
-    sub = re.findall(r"^\*\*(\d+\.\d+) ", text, flags=re.M)
+    sub = re.findall(r"^(?:\*\*|### )(\d+\.\d+) ", text, flags=re.M)
     return set(top) | set(sub)
 
 
@@ -52,7 +54,8 @@ def slug(heading: str) -> str:
 def test_the_parsers_on_hand_made_text() -> None:
     """Hand-worked: two headings (one fenced away), two § numbers, GitHub slugs."""
     assert readme_headings("# A\n```\n# not\n```\n### B c\n") == {"A", "B c"}
-    assert architecture_sections("## 6. Algo\n**6.5 Fusion** text\n## 10. Export\n") == {"6", "6.5", "10"}
+    text = "## 6. Algo\n**6.5 Fusion** text\n## 10. Export\n### 10.1 Files\n"
+    assert architecture_sections(text) == {"6", "6.5", "10", "10.1"}
     assert (
         slug("Walkthrough: convert → summary → eval → predict")
         == "walkthrough-convert--summary--eval--predict"
