@@ -8,9 +8,10 @@ Two promises, one eval run from an empty cache:
   stated tolerance of the reference (``ABS_TOL`` / ``REL_TOL`` in tests/golden_tiny_eval.py).
   Elsewhere each test skips and says why.
 
-Deviations measured from the reference (its own machine was not recorded; the zoo cards of its time name
-a 2-core Intel Xeon, where its runs were byte-identical), each from an empty cache with ``python tests/golden/record_machine.py --check`` on an
-AMD EPYC (family 23 model 49, AVX2, 2 threads), the environment variable before it:
+Deviations measured from the reference (its own machine was not recorded; the zoo cards of its time
+name a 2-core Intel Xeon, where its runs were byte-identical), each from an empty cache with
+``python tests/golden/record_machine.py --check`` on an AMD EPYC (family 23 model 49, AVX2, 2 threads),
+the environment variable before it:
 
 | run | the 3 files | numbers that differ | largest |
 | --- | --- | --- | --- |
