@@ -95,7 +95,8 @@ def test_generator_train_boxes_are_inside_their_images_and_deterministic(
 
     bench = tiny_benchmark
     objects = bench.object_annotations
-    assert objects and bench.info["version"] == "1.2" and bench.info["train_object_boxes"] == len(objects)
+    assert objects and bench.info["version"] == "1.3"  # 1.2's object boxes and 1.3's train pairs
+    assert bench.info["train_object_boxes"] == len(objects)
     for a in objects:
         im = bench.image(a.image_id)
         x, y, w, h = a.bbox
