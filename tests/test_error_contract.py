@@ -237,7 +237,7 @@ CASES = [
          setup=_bad_folder(_raw(lambda d, root: (root / "annotations.json").write_bytes(b'{"info": {"n": "\xff"}}')))),
     Case("top level list", FOLDER, "annotations.json: top level must be a JSON object",
          setup=_bad_folder(_raw(lambda d, root: (root / "annotations.json").write_text("[]")))),
-    Case("version 2", FOLDER, "annotations.json: info.version is '2'; this reader reads versions ['1', '1.0', '1.1', '1.2']",
+    Case("version 2", FOLDER, "annotations.json: info.version is '2'; this reader reads versions ['1', '1.0', '1.1', '1.2', '1.3']",
          setup=_bad_folder(lambda d, root: d["info"].__setitem__("version", "2"))),
     Case("file_name missing", FOLDER, "annotations.json: images[0] (id=1), field 'file_name': missing key",
          setup=_bad_folder(lambda d, root: d["images"][0].pop("file_name"))),
