@@ -2,6 +2,7 @@
 #   python -m lcdicd_zoo export model=generic_ae out=/tmp/onnx          # the paper's feature: image + boxes -> features
 #   python -m lcdicd_zoo export model=ae_baseline out=/tmp/onnx         # one LoC graph per cluster AE
 #   python -m lcdicd_zoo export model=place_net out=/tmp/onnx          # the learned place feature: image + boxes -> features
+#   python -m lcdicd_zoo export model=fc_siam_diff out=/tmp/onnx       # a siamese network: reference + query -> change probability (fc_siam_conc, siam_resnet alike)
 #   python -m lcdicd_zoo export feature=thumbnail out=/tmp/onnx         # any feature/ option, trained or not
 # The model is the one eval uses for the same data and <model>.* overrides (found in the cache, else trained).
 defaults:

@@ -78,6 +78,8 @@ RUN = ["data=synthetic_tiny", "trainer.enable_progress_bar=false", "export.n_sam
         ("model=ae_baseline", ["ae_baseline_all_00.onnx", "ae_baseline_all_01.onnx"]),
         ("model=place_net", ["place_net_feature.onnx"]),
         ("feature=place_net", ["feature_place_net.onnx"]),
+        ("model=fc_siam_diff", ["fc_siam_diff_pair.onnx"]),
+        ("model=siam_resnet", ["siam_resnet_pair.onnx"]),
         ("feature=thumbnail", ["feature_thumbnail.onnx"]),
         ("feature=hog", ["feature_hog.onnx"]),
         ("feature=colour_hist", ["feature_colour_hist.onnx"]),
@@ -99,6 +101,8 @@ def test_export_command_writes_checked_graphs(
         "model=ae_baseline": BASELINE,
         "model=place_net": PLACE_NET,
         "feature=place_net": PLACE_NET,
+        "model=fc_siam_diff": ["fc_siam_diff.max_epochs=1", "fc_siam_diff.input_size=[32,48]"],
+        "model=siam_resnet": ["siam_resnet.max_epochs=1", "siam_resnet.input_size=[32,48]"],
         "feature=torchvision": [
             "feature.weights=random",
             "feature.layer=last",

@@ -2,8 +2,8 @@
 
 :class:`ChangePairs`: one item per train pair (format 1.3): its reference and query images and its
 change mask (:meth:`~lcdicd_zoo.data.format_v1.Benchmark.train_pair_mask`: segmentation where given,
-else boxes, in the query's pixels), all resized to the network's ``input_size`` (images bilinear with
-antialiasing, the mask by area: a pixel is changed when at least half of what it covers is). Each item
+else boxes, in the query's pixels), all resized to the network's ``input_size`` (images bilinear, as
+predicted, the mask by area: a pixel is changed when at least half of what it covers is). Each item
 is augmented as a real pair needs (:class:`PairAugment`), drawn from the global torch generator (seeded
 by the fit, saved in its checkpoints, so a resumed fit draws the same).
 
@@ -25,6 +25,7 @@ from torch.utils.data import Dataset
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
+from lcdicd_zoo.models.siamese.torch_model import resize
 
 
 @dataclass(frozen=True)
@@ -95,10 +96,8 @@ def augment_pair(
 
 
 def resize_image(image: torch.Tensor, size: Sequence[int]) -> torch.Tensor:
-    """(3, H, W) -> (3, h, w), bilinear with antialiasing."""
-    return F.interpolate(image[None], size=tuple(size), mode="bilinear", antialias=True, align_corners=False)[
-        0
-    ]
+    """(3, H, W) -> (3, h, w) by :func:`~.torch_model.resize` (the prediction's and the graph's resize)."""
+    return resize(image[None], size)[0]
 
 
 def resize_mask(mask: np.ndarray, size: Sequence[int]) -> torch.Tensor:

@@ -14,7 +14,6 @@ from __future__ import annotations
 from typing import Any
 
 import torch
-import torch.nn.functional as F
 from torch import Tensor
 
 from lcdicd_zoo.context import RunContext
@@ -22,7 +21,7 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.models.reference.detector import ReferenceDetector
 from lcdicd_zoo.models.reference.registration import HomographyRegistration
 from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval
-from lcdicd_zoo.models.siamese.data import resize_image
+from lcdicd_zoo.models.siamese.torch_model import change_probability
 from lcdicd_zoo.models.siamese.trainable import SiameseTrainable, require_train_pairs
 from lcdicd_zoo.training import find_or_fit
 
@@ -55,9 +54,5 @@ class SiameseDetector(ReferenceDetector):
         if self.net is None:
             raise RuntimeError("prepare() first: no network loaded")
         device = next(self.net.parameters()).device
-        size = self.model.input_size
-        pair = [resize_image(x.float(), size)[None].to(device) for x in (reference, query)]
-        logits = F.interpolate(
-            self.net(*pair), size=tuple(query.shape[-2:]), mode="bilinear", align_corners=False
-        )
-        return torch.sigmoid(logits)[0, 0]
+        ref, qry = (x.float()[None].to(device) for x in (reference, query))
+        return change_probability(self.net, ref, qry, self.model.input_size)[0, 0]

@@ -206,3 +206,31 @@ class SiameseResNet(nn.Module):
             x = stage(torch.cat([x, skip], dim=1))
         x = F.interpolate(x, size=query.shape[-2:], mode="bilinear", align_corners=False)
         return self.head(x)
+
+
+def resize(images: torch.Tensor, size: Sequence[int]) -> torch.Tensor:
+    """(B, C, H, W) -> (B, C, h, w), bilinear (half-pixel centres, no antialiasing: at a factor of 2 it
+    is the 2 x 2 mean). The one resize of training, prediction and the ONNX graph."""
+    return F.interpolate(images, size=(int(size[0]), int(size[1])), mode="bilinear", align_corners=False)
+
+
+def change_probability(
+    net: nn.Module, reference: torch.Tensor, query: torch.Tensor, input_size: Sequence[int]
+) -> torch.Tensor:
+    """(B, 3, H, W) x 2 in [0, 1] -> (B, 1, H, W): both images resized to ``input_size``, the network's
+    logits resized back to the query's size, then the sigmoid."""
+    logits = net(resize(reference, input_size), resize(query, input_size))
+    return torch.sigmoid(resize(logits, query.shape[-2:]))
+
+
+class PairGraph(nn.Module):
+    """The ONNX graph's module: two RGB uint8 ``(H, W, 3)`` images -> the ``(H, W)`` change probability
+    of the query against the reference (:func:`change_probability` inside)."""
+
+    def __init__(self, net: nn.Module, input_size: Sequence[int]) -> None:
+        super().__init__()
+        self.net, self.input_size = net, (int(input_size[0]), int(input_size[1]))
+
+    def forward(self, reference: torch.Tensor, query: torch.Tensor) -> torch.Tensor:
+        ref, qry = (x.permute(2, 0, 1)[None].float() / 255.0 for x in (reference, query))
+        return change_probability(self.net, ref, qry, self.input_size)[0, 0]

@@ -7,7 +7,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import cv2
 import lightning as L
+import numpy as np
 import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
@@ -17,10 +19,12 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.export import ExportSamples, OnnxGraph
 from lcdicd_zoo.features.base import file_digest
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict
 from lcdicd_zoo.models.siamese.data import ChangePairs, PairAugment, pair_weights
 from lcdicd_zoo.models.siamese.lightning_model import SiameseModule
+from lcdicd_zoo.models.siamese.torch_model import PairGraph, change_probability
 from lcdicd_zoo.training import fit
 from lcdicd_zoo.training.cache import read_manifest
 
@@ -148,3 +152,45 @@ class SiameseTrainable:
         except RuntimeError as exc:
             raise UserError(f"{what}: does not fit {self.name}.module.net: {str(exc)[:300]}") from None
         return net.eval()
+
+    def onnx_graphs(self, folder: Path, samples: ExportSamples) -> list[OnnxGraph]:
+        """``<name>_pair.onnx``: the change probability of a query against a reference, both RGB uint8.
+
+        Checked on real benchmark images: each sample query against the previous sample (resized to its
+        size; a numerical check of the graph, not a meaningful pair)."""
+        net = self.load(folder)
+        graph = PairGraph(net, self.input_size).eval()
+        images = [np.ascontiguousarray(im) for im in samples.images]
+        pairs = []
+        for i, query in enumerate(images):
+            other = images[i - 1] if len(images) > 1 else query[:, ::-1]
+            reference = cv2.resize(
+                np.ascontiguousarray(other), (query.shape[1], query.shape[0]), interpolation=cv2.INTER_AREA
+            )
+            pairs.append((torch.from_numpy(reference), torch.from_numpy(query)))
+
+        def reference(ref: torch.Tensor, qry: torch.Tensor) -> list[torch.Tensor]:
+            r, q = (x.permute(2, 0, 1)[None].float() / 255.0 for x in (ref, qry))
+            return [change_probability(net, r, q, self.input_size)[0, 0]]
+
+        h, w = self.input_size
+        return [
+            OnnxGraph(
+                name=f"{self.name}_pair",
+                module=graph,
+                input_names=("reference", "query"),
+                output_names=("change_probability",),
+                samples=pairs,
+                reference=reference,
+                description=(
+                    "reference, query: RGB uint8 (H, W, 3) of one size -> change_probability (H, W) float in "
+                    f"[0, 1], in the query's pixels: /255, both resized to {h} x {w} (bilinear), "
+                    f"{type(net).__name__} logits resized back (bilinear), sigmoid"
+                ),
+                dynamic_axes={
+                    "reference": {0: "height", 1: "width"},
+                    "query": {0: "height", 1: "width"},
+                    "change_probability": {0: "height", 1: "width"},
+                },
+            )
+        ]
