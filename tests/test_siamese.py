@@ -131,3 +131,19 @@ def test_each_config_builds_its_network_and_loads_its_own_file_only(name: str, t
     torch.save({"state_dict": instantiate(cfg[other]).build_net().state_dict()}, tmp_path / "other.pt")
     with pytest.raises(UserError, match=rf"other.pt: does not fit {name}.module.net"):
         model.load_file(tmp_path / "other.pt", str(tmp_path / "other.pt"))
+
+
+def test_siam_resnet_takes_a_local_resnet18_state_dict_and_refuses_another(tmp_path: Path) -> None:
+    import torchvision
+
+    torch.manual_seed(5)
+    resnet = torchvision.models.resnet18(weights=None)
+    torch.save(resnet.state_dict(), tmp_path / "r18.pt")
+    net = SiameseResNet(weights=str(tmp_path / "r18.pt"))
+    assert torch.equal(net.stem[0].weight, resnet.conv1.weight)
+    assert torch.equal(net.stages[0][0].conv1.weight, resnet.layer1[0].conv1.weight)
+    torch.save(FCSiam().state_dict(), tmp_path / "fc.pt")
+    with pytest.raises(UserError, match=r"module.net.weights=.*fc.pt: not a resnet18 state dict"):
+        SiameseResNet(weights=str(tmp_path / "fc.pt"))
+    with pytest.raises(UserError, match=r"module.net.weights=.*missing.pt: no such file"):
+        SiameseResNet(weights=str(tmp_path / "missing.pt"))

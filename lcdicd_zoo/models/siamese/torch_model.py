@@ -123,6 +123,11 @@ class FCSiam(nn.Module):
         return x
 
 
+def weights_path(weights: str) -> Path | None:
+    """The local file ``weights`` names (a path: holds ``/`` or ends in .pt / .pth), else None."""
+    return Path(weights).expanduser() if "/" in weights or weights.endswith((".pt", ".pth")) else None
+
+
 def resnet18_trunk(weights: str) -> nn.Module:
     """torchvision's ResNet-18 with ``weights``: ``random`` (its seeded initialisation), a local state
     dict (``torch.save(model.state_dict(), path)``; its ``fc.*`` ignored) or a torchvision weights name
@@ -135,8 +140,8 @@ def resnet18_trunk(weights: str) -> nn.Module:
     if weights == "random":
         return net
     key = "module.net.weights"
-    if "/" in weights or weights.endswith((".pt", ".pth")):
-        state = read_state_dict(Path(weights).expanduser(), f"{key}={weights}")
+    if (path := weights_path(weights)) is not None:
+        state = read_state_dict(path, f"{key}={weights}")
     else:
         state = torchvision_weights("resnet18", weights, key=key)
     state = {k: v for k, v in state.items() if not k.startswith("fc.")}

@@ -24,7 +24,7 @@ from lcdicd_zoo.features.base import file_digest
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict
 from lcdicd_zoo.models.siamese.data import ChangePairs, PairAugment, pair_weights
 from lcdicd_zoo.models.siamese.lightning_model import SiameseModule
-from lcdicd_zoo.models.siamese.torch_model import PairGraph, change_probability
+from lcdicd_zoo.models.siamese.torch_model import PairGraph, change_probability, weights_path
 from lcdicd_zoo.training import fit
 from lcdicd_zoo.training.cache import read_manifest
 
@@ -77,12 +77,8 @@ class SiameseTrainable:
         self.no_change_share, self.num_workers = float(no_change_share), int(num_workers)
         self.checkpoint = checkpoint
 
-    def _backbone_file(self) -> Path | None:
-        weights = str(self.module["net"].get("weights", "random"))
-        return Path(weights).expanduser() if ("/" in weights or weights.endswith((".pt", ".pth"))) else None
-
     def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
-        backbone = self._backbone_file()
+        backbone = weights_path(str(self.module["net"].get("weights", "random")))
         return {
             "module": to_plain(self.module),
             "backbone_digest": file_digest(backbone) if backbone is not None and backbone.is_file() else None,
