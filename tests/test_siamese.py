@@ -147,3 +147,62 @@ def test_siam_resnet_takes_a_local_resnet18_state_dict_and_refuses_another(tmp_p
         SiameseResNet(weights=str(tmp_path / "fc.pt"))
     with pytest.raises(UserError, match=r"module.net.weights=.*missing.pt: no such file"):
         SiameseResNet(weights=str(tmp_path / "missing.pt"))
+
+
+def test_train_then_predict_on_a_plain_folder_with_the_exported_network(tmp_path: Path, monkeypatch) -> None:
+    """``train model=fc_siam_diff`` on the tiny preset; ``predict`` on a map folder (no train pairs)
+    with ``fc_siam_diff.checkpoint=`` gives a map per query at its size; without it, one line saying
+    what the data lacks, and ``train`` on that folder refuses before it writes its run folder."""
+    import cv2
+    from hydra.core.hydra_config import HydraConfig
+
+    from lcdicd_zoo.commands.predict import run as run_predict
+    from lcdicd_zoo.commands.train import run as run_train
+
+    monkeypatch.setenv("LCDICD_ZOO_CACHE", str(tmp_path / "cache"))
+    small = [
+        "fc_siam_diff.max_epochs=1",
+        "fc_siam_diff.input_size=[32,48]",
+        "trainer.enable_progress_bar=false",
+    ]
+    cfg = compose(
+        "train",
+        ["model=fc_siam_diff", "data=synthetic_tiny", *small, f"output_dir={tmp_path / 't'}"],
+        return_hydra_config=True,
+    )
+    HydraConfig().set_config(cfg)
+    folder = run_train(cfg)["exported_to"]
+    rng = np.random.default_rng(0)
+    for d, n in (("map", 3), ("q", 2)):
+        (tmp_path / d).mkdir()
+        for i in range(n):
+            cv2.imwrite(str(tmp_path / d / f"{d}{i}.png"), rng.integers(0, 256, (24, 32, 3), dtype=np.uint8))
+    base = [
+        f"query={tmp_path / 'q'}",
+        f"map={tmp_path / 'map'}",
+        "method=fc_siam_diff",
+        "eval.progress=false",
+        "generic_ae.max_epochs=1",
+        *small,
+    ]
+    run_predict(
+        compose("predict", [*base, f"fc_siam_diff.checkpoint={folder}", f"output_dir={tmp_path / 'p'}"])
+    )
+    assert [np.load(tmp_path / "p" / f"q{i}" / "loc.npy").shape for i in range(2)] == [(24, 32), (24, 32)]
+    with pytest.raises(UserError, match="no train pairs .* for fc_siam_diff to learn from"):
+        run_predict(compose("predict", [*base, f"output_dir={tmp_path / 'p2'}"]))
+    cfg = compose(
+        "train",
+        [
+            "model=fc_siam_diff",
+            "data=folder",
+            f"data.root={tmp_path / 'p' / 'map_benchmark'}",
+            *small,
+            f"output_dir={tmp_path / 't2'}",
+        ],
+        return_hydra_config=True,
+    )
+    HydraConfig().set_config(cfg)
+    with pytest.raises(UserError, match="no train pairs"):
+        run_train(cfg)
+    assert not (tmp_path / "t2").exists()

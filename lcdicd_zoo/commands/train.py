@@ -33,8 +33,10 @@ def run(cfg: DictConfig) -> dict:
         raise ConfigError(f"{name}: cannot be built: {one_line(exc)}") from None
     trainer_kwargs(to_plain(cfg.trainer), model.max_epochs)  # a bad trainer key fails before any work
     out_dir = Path(cfg.output_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     bench, _ = load_from_config(cfg.data, progress=True, on_mismatch=str(cfg.cache_on_mismatch))
+    if hasattr(model, "check_data"):  # what the model learns from is there: refused before any work
+        model.check_data(bench)
+    out_dir.mkdir(parents=True, exist_ok=True)
     context = RunContext(
         seed=int(cfg.seed),
         work_dir=out_dir,

@@ -32,7 +32,10 @@ DISPLAY_KEYS = ("enable_progress_bar", "enable_model_summary", "log_every_n_step
 
 
 class Trainable(Protocol):
-    """What the model cache needs of a trainable model (``conf/model/<name>.yaml`` builds one)."""
+    """What the model cache needs of a trainable model (``conf/model/<name>.yaml`` builds one).
+
+    A model may also define ``check_data(bench)``, raising a :class:`~lcdicd_zoo.errors.UserError` when
+    the benchmark lacks what it learns from: ``train`` calls it before it writes anything."""
 
     name: str  # the model's config name: its cache folder and ``train model=<name>``
     checkpoint: str | None  # an exported folder (with manifest.json) to use instead of the cache

@@ -77,6 +77,10 @@ class SiameseTrainable:
         self.no_change_share, self.num_workers = float(no_change_share), int(num_workers)
         self.checkpoint = checkpoint
 
+    def check_data(self, bench: Benchmark) -> None:
+        """Refuse a benchmark without train pairs before any work (``train`` calls it first)."""
+        require_train_pairs(bench, self.name)
+
     def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
         backbone = weights_path(str(self.module["net"].get("weights", "random")))
         return {
