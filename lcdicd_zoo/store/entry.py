@@ -87,7 +87,8 @@ class Verdict:
         return self.state == "ok"
 
 
-def _check_files(folder: Path, files: Any, hasher: Hasher) -> str:
+def check_files(folder: Path, files: Any, hasher: Hasher = full_hash) -> str:
+    """Why ``files`` (a manifest's records) do not match ``folder``, naming the file; "" when they do."""
     if not isinstance(files, dict) or not files:
         return f"{MANIFEST} lists no files"
     for rel, rec in sorted(files.items()):
@@ -121,5 +122,5 @@ def verify_entry(
     for key, want in canonical(dict(expected or {})).items():
         if manifest.get(key) != want:
             return Verdict("damaged", f"{MANIFEST}: '{key}' differs from this run's (other inputs)")
-    reason = _check_files(folder, manifest.get("files"), hasher)
+    reason = check_files(folder, manifest.get("files"), hasher)
     return Verdict("damaged", reason) if reason else Verdict("ok", manifest=manifest)
