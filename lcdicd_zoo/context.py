@@ -20,6 +20,8 @@ class RunContext:
     device: str = "cpu"
     work_dir: Path | None = None  # where a run writes its training logs and checkpoints
     train_missing: bool = True  # train a missing model instead of failing
+    train_missing_key: str = "eval.train_missing"  # the key that sets it, for the refusal's message
+    progress: bool = True  # progress bars of long loops (``eval.progress``)
     trainer: dict[str, Any] = field(default_factory=dict)
     cache_dir: str | None = None
     on_mismatch: str = "rebuild"  # a damaged cache entry: rebuild it, or refuse (``cache_on_mismatch``)

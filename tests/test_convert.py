@@ -108,6 +108,32 @@ def test_pairs_bad_layouts(tmp_path: Path, breakage, message: str) -> None:
     assert not (tmp_path / "out").exists() and not list(tmp_path.glob("out.tmp-*"))
 
 
+def test_a_jpeg_mask_under_nonzero_warns_in_one_line(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """mask/b.jpg: a white square saved as JPEG; its edges decode to values between 0 and 255, which
+    mask_rule=nonzero counts as changes: one warning line naming the file and the faint pixels
+    (1..127, counted here from the decoded file). PNG masks and mask_rule=white: no warning."""
+    make_pairs(tmp_path / "src")
+    (tmp_path / "src" / "mask" / "b.png").unlink()
+    m = np.zeros((30, 40), np.uint8)
+    m[8:20, 10:30] = 255
+    Image.fromarray(m, mode="L").save(tmp_path / "src" / "mask" / "b.jpg", quality=50)
+    decoded = np.asarray(Image.open(tmp_path / "src" / "mask" / "b.jpg"))
+    faint = int(((decoded > 0) & (decoded < 128)).sum())
+    assert faint > 0  # the compression noise this warning is about
+    with caplog.at_level("WARNING", logger="lcdicd_zoo.data.convert.pairs"):
+        convert("pairs", tmp_path / "src", tmp_path / "out")
+    lines = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    assert len(lines) == 1 and "\n" not in lines[0], lines
+    assert f"1 JPEG mask(s) ({tmp_path / 'src' / 'mask' / 'b.jpg'})" in lines[0]
+    assert f"{faint} pixels of value 1..127, becomes changes" in lines[0]
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="lcdicd_zoo.data.convert.pairs"):
+        convert("pairs", tmp_path / "src", tmp_path / "out2", "converter.mask_rule=white")
+    assert not [r for r in caplog.records if r.levelname == "WARNING"]
+
+
 def test_cli_arguments_become_quoted_overrides(tmp_path: Path) -> None:
     """``convert pairs SRC DST ...``: any path (a space, a comma, an equals sign, a quote) reaches the
     converter unchanged through Hydra's override parser."""

@@ -133,6 +133,7 @@ def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name
         device=str(cfg.eval.device),
         work_dir=out_dir / "artefacts" / name,
         train_missing=bool(cfg.eval.train_missing),
+        progress=bool(cfg.eval.progress),
         trainer=trainer,
         cache_dir=cfg.cache_dir,
         on_mismatch=str(cfg.cache_on_mismatch),

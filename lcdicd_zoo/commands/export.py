@@ -66,6 +66,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         seed=int(cfg.seed),
         work_dir=Path(cfg.output_dir) / "artefacts",
         train_missing=bool(cfg.export.train_missing),
+        train_missing_key="export.train_missing",
         trainer=to_plain(cfg.trainer),
         cache_dir=cfg.cache_dir,
         on_mismatch=str(cfg.cache_on_mismatch),

@@ -111,6 +111,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         device=str(cfg.eval.device),
         work_dir=out_dir / "artefacts" / name,
         train_missing=bool(cfg.eval.train_missing),
+        progress=bool(cfg.eval.progress),
         trainer=trainer,
         cache_dir=cfg.cache_dir,
     )

@@ -129,7 +129,7 @@ def find_or_fit(model: Trainable, bench: Benchmark, context: RunContext) -> Path
             raise UserError(
                 f"no usable {model.name} trained for this benchmark and config ({found}); run "
                 f"`python -m lcdicd_zoo train model={model.name}` with the same data and {model.name}.* "
-                "overrides, or allow eval.train_missing=true"
+                f"overrides, or allow {context.train_missing_key}=true"
             )
         log.info(
             "%s: not trained for this benchmark and config yet; training it now (cached in %s)",

@@ -12,6 +12,7 @@ Each pair is its own place (place = the pair's index in stem order); sessions ``
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,9 @@ from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
 from lcdicd_zoo.data.convert.converter import Converter
 
 MASK_RULES = ("nonzero", "white", "black")
+LOSSY = (".jpg", ".jpeg")  # masks whose compression noise leaves faint values around every edge
+
+log = logging.getLogger(__name__)
 
 
 def binary_change(labels: np.ndarray, rule: str) -> np.ndarray:
@@ -42,13 +46,25 @@ class PairsConverter(Converter):
 
     def convert(self, src: Path, out: BenchmarkBuilder) -> None:
         folders = {f"{k}/": list_images(src / k, f"{k}/ of a pairs folder") for k in ("t0", "t1", "mask")}
+        noisy: list[tuple[Path, int]] = []  # lossy masks under nonzero: (file, its pixels of value 1..127)
         for place, stem in enumerate(match_stems(folders, src)):
             t0, t1, mask = (folders[f"{k}/"][stem] for k in ("t0", "t1", "mask"))
             ref = out.add_image(t0, f"map/{t0.name}", "map", "t0", place)
             query = out.add_image(t1, f"query/{t1.name}", "query", "t1", place)
             out.add_pair(query, ref, aligned=True)
-            changed = binary_change(read_label_map(mask), self.mask_rule)
+            labels = read_label_map(mask)
+            if self.mask_rule == "nonzero" and mask.suffix.lower() in LOSSY:
+                noisy.append((mask, int(((labels > 0) & (labels < 128)).sum())))
+            changed = binary_change(labels, self.mask_rule)
             out.add_changes(query, changed.astype(np.int64), {1: ("changed", self.category)}, mask)
+        if noisy:
+            faint = sum(n for _, n in noisy)
+            files = str(noisy[0][0]) + (f" and {len(noisy) - 1} more" if len(noisy) > 1 else "")
+            log.warning(
+                "converter.mask_rule=nonzero reads %d JPEG mask(s) (%s): their compression noise, %d pixels "
+                "of value 1..127, becomes changes; converter.mask_rule=white counts only values >= 128",
+                len(noisy), files, faint,
+            )  # fmt: skip
         if (src / "train").exists():
             for path in list_images(src / "train", "train/ of a pairs folder").values():
                 out.add_image(path, f"train/{path.name}", "train", "train", None)

@@ -247,12 +247,18 @@ class AEBaselineTrainable:
     def fit(
         self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
     ) -> dict[str, Any] | None:
-        net = self.descriptor_net(bench, context)  # may train the generic AE first (seeding itself)
-        start = self.shared_start(bench, context)  # may train the shared AE first (seeding itself)
-        L.seed_everything(context.seed, workers=True)
         groups = session_groups(bench, self.variant)
         if not groups:
             raise UserError(f"{bench.root}: the benchmark has no map images to train the AE baseline on")
+        for name, ids in groups.items():  # before the generic and shared AEs train, not after
+            if len(ids) < self.k:
+                raise ConfigError(
+                    f"ae_baseline.k={self.k} clusters but only {len(ids)} map ({name}) images to cluster; "
+                    "lower ae_baseline.k"
+                )
+        net = self.descriptor_net(bench, context)  # may train the generic AE first (seeding itself)
+        start = self.shared_start(bench, context)  # may train the shared AE first (seeding itself)
+        L.seed_everything(context.seed, workers=True)
         manifest_groups, jobs, offset = [], [], 0
         for name, ids in groups.items():
             rgbs = [bench.load_image(i) for i in ids]  # decoded once: k-means and every cluster's AE
@@ -284,7 +290,10 @@ class AEBaselineTrainable:
             offset += self.k
         exporting = not context.trainer.get("fast_dev_run")
         total_fit, trained = 0.0, []
-        for name, ae_index, c, cluster in tqdm(jobs, desc=f"{self.name}: {len(jobs)} cluster AEs", unit="AE"):
+        bar = tqdm(
+            jobs, desc=f"{self.name}: {len(jobs)} cluster AEs", unit="AE", disable=not context.progress
+        )
+        for name, ae_index, c, cluster in bar:
             L.seed_everything(context.seed + ae_index, workers=True)  # each AE its own seed: order-free
             module, trainer, seconds = self.fit_one(
                 cluster, self.budget, context, run_dir / "clusters" / f"{name}_{c:02d}",
