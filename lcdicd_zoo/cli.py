@@ -136,6 +136,19 @@ def _fail(exc: BaseException) -> NoReturn:
     sys.exit(2)
 
 
+def construction_error(exc: BaseException) -> UserError:
+    """Hydra's "Error in call to target" as one line naming the node's key (its ``full_key``) and what
+    the constructor said; a constructor's own :class:`UserError` as it is."""
+    cause = exc.__cause__
+    if isinstance(cause, UserError):
+        return cause
+    found = re.search(r"^full_key: (\S+)", str(exc), re.M)
+    target = re.search(r"target '([^']+)'", str(exc))
+    key = found.group(1) if found else (target.group(1) if target else "config")
+    said = " ".join(str(cause if cause is not None else exc).split())
+    return UserError(f"{key}: cannot be built: {type(cause).__name__ if cause else 'error'}: {said}")
+
+
 def _discard_empty_run() -> None:
     """Remove the run folder Hydra made if the run wrote nothing but Hydra's own files into it."""
     import logging
@@ -172,12 +185,17 @@ def _discard_empty_run() -> None:
 def _wrap(task: Callable) -> Callable:
     """Turn a UserError from the task into one clear message and exit status 2, leaving no empty run."""
 
+    from hydra.errors import InstantiationException
+
     def run(cfg):  # noqa: ANN001 - Hydra passes a DictConfig
         try:
             return task(cfg)
         except UserError as exc:
             _discard_empty_run()
             _fail(exc)
+        except InstantiationException as exc:  # a component built during the run refused its config
+            _discard_empty_run()
+            _fail(construction_error(exc))
 
     run.__name__ = task.__name__
     run.__module__ = task.__module__

@@ -155,6 +155,27 @@ def _given_damaged(world: dict, case_dir: Path) -> dict:
 
 REFUSE = [*SMALL, "cache_on_mismatch=refuse", "eval.train_missing=false"]
 FOLDER = ["benchmark", "data=folder", "data.root={bench}"]
+#: export takes the data, trainer and generic_ae keys of SMALL (it has no eval.*)
+EXPORT_SMALL = [o for o in SMALL if o.startswith(("data=", "trainer.", "generic_ae."))]
+BASELINES = Path(__file__).resolve().parents[1] / "baselines"  # the shipped cards, only read
+NO_PROC = not Path("/proc").is_dir()  # a folder where nothing can be made, even by root
+PROC = [pytest.mark.skipif(NO_PROC, reason="no /proc on this machine")]
+LIMIT = "is above the limit"
+
+
+def _src(world: dict, case_dir: Path) -> dict:
+    """An (empty) source folder for convert: only its existence counts before the converter runs."""
+    (case_dir / "src").mkdir()
+    return {"src": case_dir / "src"}
+
+
+def _reuse_without(world: dict, case_dir: Path) -> dict:
+    """An earlier leaderboard run whose metrics.json has the rows of no card."""
+    for setting in ("simultaneous", "gt_viewpoint"):
+        (case_dir / "prev" / setting).mkdir(parents=True)
+        (case_dir / "prev" / setting / "metrics.json").write_text('{"methods": {}}')
+    return {"prev": case_dir / "prev"}
+
 
 CASES = [
     # ---------------------------------------------------------------- config: types and ranges
@@ -288,6 +309,61 @@ CASES = [
          setup=_cached(_flip("synthetic/tiny-*/images/route/p00000_*.png", 8)), needs_cache=True),
     Case("benchmark annotations", ["eval", *REFUSE, "methods=[random]"], "is damaged (annotations.json: content differs from the manifest (sha256))",
          setup=_cached(_flip("synthetic/tiny-*/annotations.json", 1)), needs_cache=True),
+    # ---------------------------------------------------------------- issue 23: built components (_target_)
+    Case("converter bad value", ["convert", "pairs", "{src}", "{root}/out", "converter.mask_rule=bad"], "converter.mask_rule must be one of ('nonzero', 'white', 'black'), got 'bad'", setup=_src),
+    Case("converter unknown key", ["convert", "pairs", "{src}", "{root}/out", "+converter.foo=1"], "converter.foo: unknown key; PairsConverter takes mask_rule, category", setup=_src),
+    Case("pcd fold", ["convert", "pcd", "{src}", "{root}/out", "converter.fold=9"], "converter.fold must be 0..4 or null, got 9", setup=_src),
+    Case("index unknown key", ["eval", "index=exact", "+index.foo=1"], "index.foo: unknown key; ExactIndex takes chunk_entries"),
+    Case("index bad value", ["eval", "index=faiss_ivf", "index.kind=nope"], "index.kind: unknown faiss index kind 'nope'"),
+    Case("optimiser lr", ["train", "generic_ae.module.optimizer.lr=-1"], "generic_ae.module.optimizer.lr: Invalid learning rate: -1"),
+    Case("optimiser unknown key", ["train", "+generic_ae.module.optimizer.foo=3"], "generic_ae.module.optimizer.foo: unknown key; Adam takes params, lr,"),
+    Case("optimiser of ae_baseline", ["eval", "ae_baseline.module.optimizer.weight_decay=-1"], "ae_baseline.module.optimizer.weight_decay: Invalid weight_decay value: -1"),
+    Case("scheduler unknown key", ["train", "+generic_ae.module.scheduler.foo=3"], "generic_ae.module.scheduler.foo: unknown key; CosineAnnealingLR takes optimizer, T_max"),
+    Case("optimiser not importable", ["train", "generic_ae.module.optimizer._target_=torch.optim.Nope"], "generic_ae.module.optimizer._target_: cannot import 'torch.optim.Nope'"),
+    Case("place_net loss unknown key", ["train", "model=place_net", "+place_net.module.loss.foo=1"], "place_net.module.loss.foo: "),
+    Case("method unknown key", ["eval", "methods=[pixel_diff]", "+method.pixel_diff.foo=3"], "method.pixel_diff.foo: unknown key; PixelDiffDetector takes"),
+    # ---------------------------------------------------------------- issue 23: paths checked up front
+    Case("export out unwritable", ["export", "out=/proc/lcdicd_zoo_x"], "out: /proc/lcdicd_zoo_x cannot be written: /proc: ", marks=PROC),
+    Case("cache_dir unwritable", ["eval", "cache_dir=/proc/lcdicd_zoo_x/c"], "cache_dir: /proc/lcdicd_zoo_x/c cannot be written: /proc: ", marks=PROC),
+    Case("export_dir unwritable", ["benchmark", "data.export_dir=/proc/lcdicd_zoo_x"], "data.export_dir: /proc/lcdicd_zoo_x cannot be written: /proc: ", marks=PROC),
+    Case("convert dst unwritable", ["convert", "pairs", "{src}", "/proc/lcdicd_zoo_x/out"], "convert.dst: /proc/lcdicd_zoo_x/out cannot be written: /proc: ", setup=_src, marks=PROC),
+    Case("convert dst under a file", ["convert", "pairs", "{src}", "{file}/out"], "convert.dst: {file}/out cannot be created: {file} is a file", setup=_src),
+    Case("convert src missing", ["convert", "pairs", "{root}/nowhere", "{root}/out"], "convert.src: no folder {root}/nowhere"),
+    # ---------------------------------------------------------------- issue 23: sizes a user types
+    Case("generator width huge", ["benchmark", "data.generator.image_width=100000"], "data.generator.image_width: must be <= 8192, got 100000"),
+    Case("generator places huge", ["benchmark", "data.generator.n_route_places=10000000"], "data.generator.n_route_places: must be <= 100000, got 10000000"),
+    Case("speed sizes huge", ["speed", "speed.sizes=[100,100000000]"], f"speed.sizes[1]: 100000000 {LIMIT} 10000000"),
+    Case("speed memory", ["speed", "speed.sizes=[10000000]"], "speed.sizes: 10000000 images x 6 parts x 4096 dims of float32 features take 916 GiB, above the 64 GiB"),
+    Case("speed width huge", ["speed", "speed.width=100000"], f"speed.width: 100000 {LIMIT} 8192"),
+    Case("db_size huge", ["eval", "eval.db_size=20000000"], f"eval.db_size: 20000000 {LIMIT} 10000000"),
+    Case("input_size huge", ["train", "generic_ae.module.net.input_size=[16384,16384]"], f"generic_ae.module.net.input_size[0]: 16384 {LIMIT} 8192"),
+    Case("channels huge", ["train", "generic_ae.module.net.channels=[100000]"], f"generic_ae.module.net.channels[0]: 100000 {LIMIT} 4096"),
+    Case("k huge", ["train", "model=ae_baseline", "ae_baseline.k=5000"], f"ae_baseline.k: 5000 {LIMIT} 1000"),
+    Case("ae_baseline.k above the map", ["eval", *SMALL, "methods=[ae_baseline]", "ae_baseline.init=shared", "ae_baseline.k=60"], "ae_baseline.k=60 clusters but only 44 map (all) images to cluster; lower ae_baseline.k",
+         setup=_cached(lambda c: None), needs_cache=True),
+    # ---------------------------------------------------------------- issue 23: leaderboard, zoo, predict
+    Case("leaderboard root missing", ["leaderboard", "leaderboard.root={root}/none"], "leaderboard.root: no folder {root}/none"),
+    Case("leaderboard cards unknown", ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.cards=[nope]"], "leaderboard.cards: no card ['nope'] under"),
+    Case("leaderboard settings", ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.settings=[both]"], "leaderboard.settings[0]: expected one of 'simultaneous', 'gt_viewpoint', got 'both'"),
+    Case("leaderboard settings twice", ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.settings=[gt_viewpoint,gt_viewpoint]"], "leaderboard.settings: lists a value twice"),
+    Case("leaderboard sort_by abc", ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.sort_by=[abc,0.5]"], "leaderboard.sort_by[0]: expected a number, got 'abc'"),
+    Case("leaderboard sort_by not evaluated", ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.sort_by=[33,0.5]"], "leaderboard.sort_by: X = 33 is not one of eval.fractions"),
+    Case("leaderboard reuse missing", ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.reuse={root}/none"], "leaderboard.reuse: no folder {root}/none"),
+    Case("leaderboard reuse without metrics", ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.reuse={root}"], "leaderboard.reuse: {root}/simultaneous/metrics.json does not exist"),
+    Case("leaderboard reuse without rows", ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.cards=[random]", "leaderboard.reuse={prev}"], "leaderboard.reuse: {prev}/simultaneous/metrics.json has no results of ['ae_baseline',", setup=_reuse_without),
+    Case("zoo root missing", ["zoo", "zoo.root={root}/none"], "zoo.root: no folder {root}/none"),
+    Case("zoo cards unknown", ["zoo", f"zoo.root={BASELINES}", "zoo.cards=[nope]"], "zoo.cards: no card ['nope'] under"),
+    Case("predict without query", ["predict"], "query: required: name an image or a folder of images, query=/path"),
+    Case("predict without map", ["predict", "query={file}"], "map: required: name a folder of images or a benchmark, map=/path"),
+    Case("predict query missing", ["predict", "query={root}/none.png", "map={root}"], "query: no file or folder {root}/none.png"),
+    Case("predict map a file", ["predict", "query={file}", "map={file}"], "map: {file} is a file, not a folder"),
+    Case("predict tau", ["predict", "query={file}", "map={root}", "predict.tau=1.5"], "predict.tau: expected a number in [0, 1], got 1.5"),
+    Case("predict tau negative", ["predict", "query={file}", "map={root}", "predict.tau=-0.1"], "predict.tau: expected a number in [0, 1], got -0.1"),
+    Case("predict device cuda", ["predict", "query={file}", "map={root}", "eval.device=cuda"], "eval.device: 'cuda' needs a CUDA GPU",
+         marks=[pytest.mark.skipif(not NO_GPU, reason="this machine has a GPU")]),
+    Case("predict method key", ["predict", "query={file}", "map={root}", "method=random", "+method.foo=1"], "method.foo: unknown key; method has _target_, seed"),
+    Case("export train_missing names its key", ["export", *EXPORT_SMALL, "model=generic_ae", "out={root}/o", "export.train_missing=false", "generic_ae.max_epochs=2"], "or allow export.train_missing=true",
+         setup=_cached(lambda c: None), needs_cache=True),
     Case("given checkpoint damaged", ["eval", *SMALL, "methods=[lcdicd]", "generic_ae.checkpoint={given}"], "generic_ae.checkpoint={given}: damaged (model.pt: content differs from the manifest (sha256))",
          setup=lambda w, d: {**_cached(lambda c: None)(w, d), **_given_damaged(w, d)}, needs_cache=True),
 ]  # fmt: skip

@@ -16,7 +16,13 @@ from lcdicd_zoo.schema import validate
 from lcdicd_zoo.schema.types import Len, Max, Min, describe
 
 CONF = config_dir()
-REQUIRED = {"export": ["out=/tmp/x"], "benchmark": []}
+REQUIRED = {
+    "export": ["out=/tmp/x"],
+    "benchmark": [],
+    "convert": [f"convert.src={CONF}", "convert.dst=/tmp/x"],  # any folder: only its existence counts
+    "predict": [f"query={CONF}", f"map={CONF}"],
+    "leaderboard": [f"leaderboard.root={CONF.parent / 'baselines'}"],
+}
 
 
 def test_the_words_for_each_type() -> None:

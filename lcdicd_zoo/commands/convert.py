@@ -19,6 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 from lcdicd_zoo.data.convert import BenchmarkBuilder, Converter, ConvertError
 from lcdicd_zoo.data.format_v1 import load_benchmark
 from lcdicd_zoo.data.summary import report_text
+from lcdicd_zoo.schema import validate
 from lcdicd_zoo.tables import Table
 
 
@@ -40,6 +41,7 @@ def converter_name(cfg: DictConfig) -> str:
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
+    validate("convert", cfg)  # every key before any work (the Python API; the CLI checked it already)
     c = cfg.convert
     src, dst = Path(str(c.src)).expanduser(), Path(str(c.dst)).expanduser()
     if not src.is_dir():

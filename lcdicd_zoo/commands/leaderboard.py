@@ -24,6 +24,7 @@ from lcdicd_zoo.commands.eval import run as run_eval
 from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.run_metrics import write_metrics
+from lcdicd_zoo.schema import validate
 from lcdicd_zoo.zoo import Card, load_cards, update_card
 from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, write_index
 
@@ -124,13 +125,16 @@ def merge_previous(run: dict[str, Any], previous: Path, keep: list[str]) -> dict
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
+    validate("leaderboard", cfg)  # every key before any work (the Python API; the CLI checked it already)
     lb = cfg.leaderboard
     root = Path(lb.root).expanduser()
-    cards = load_cards(root, list(lb.cards) if lb.cards is not None else None)
+    cards = load_cards(root, list(lb.cards) if lb.cards is not None else None, key="leaderboard")
     if not cards:
         raise ConfigError(f"leaderboard: no cards under {root}")
     reuse = lb.get("reuse")
-    every = load_cards(root) if reuse else cards  # the table's rows: every card when rows are reused
+    every = (
+        load_cards(root, key="leaderboard") if reuse else cards
+    )  # the table's rows: every card when rows are reused
     settings, sort_by = list(lb.settings), [float(v) for v in lb.sort_by]
     nodes = card_methods(cards, run_overrides())
     out = Path(cfg.output_dir)

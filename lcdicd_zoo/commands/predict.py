@@ -33,6 +33,7 @@ from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.box_ap import detect_changes
 from lcdicd_zoo.evaluation.inputs import as_loc_map
 from lcdicd_zoo.evaluation.thresholds import ScoreRange
+from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
@@ -90,6 +91,7 @@ def build_detector(cfg: DictConfig) -> ChangeDetector:
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
+    validate("predict", cfg)  # every key before any work (the Python API; the CLI checked it already)
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     name = method_name(cfg)

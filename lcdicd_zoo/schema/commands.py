@@ -6,24 +6,42 @@ refused config writes nothing), and each command's ``run(cfg)`` validates it aga
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.schema.common import Common, NonNegativeInt, PositiveInt, Trainer, check_data
+from lcdicd_zoo.schema.common import (
+    Common,
+    Count,
+    Dim,
+    PositiveInt,
+    Side,
+    Trainer,
+    check_data,
+)
 from lcdicd_zoo.schema.components import check_component
-from lcdicd_zoo.schema.paths import DEVICE_AVAILABLE, DEVICE_NAME, WRITABLE_DIR
-from lcdicd_zoo.schema.types import Custom, Len, Max, Min, Rule, check
+from lcdicd_zoo.schema.paths import (
+    DEVICE_AVAILABLE,
+    DEVICE_NAME,
+    EXISTING,
+    EXISTING_FOLDER,
+    WRITABLE_DIR,
+    required,
+)
+from lcdicd_zoo.schema.types import Custom, Len, Limit, Max, Min, Rule, check
 
 Data = Annotated[Any, Custom(check_data)]
 Component = Annotated[Any, Custom(check_component)]
 Device = Annotated[str, DEVICE_NAME, DEVICE_AVAILABLE]
 Percent = Annotated[float, Min(0, open=True), Max(100)]
 Threshold = Annotated[float, Min(0, open=True), Max(1)]
+MAX_SPEED_BYTES = 64 * 2**30  # speed's synthetic map features (README "Speed")
 
 
 @dataclass
@@ -44,18 +62,18 @@ class EvalProtocol:
 
     setting: Literal["simultaneous", "gt_viewpoint"]
     protocol: Literal["offline", "sequential"]
-    db_size: PositiveInt | Literal["all"]
-    n_hypotheses: PositiveInt
-    cell_px: PositiveInt
+    db_size: Count | Literal["all"]
+    n_hypotheses: Count
+    cell_px: Side
     fractions: Annotated[list[Percent], Len(1)]
     thresholds: Annotated[list[Threshold], Len(1)]
     mode: Literal["coverage", "iou"]
-    recall_at: Annotated[list[PositiveInt], Len(1)]
-    max_queries: PositiveInt | None
+    recall_at: Annotated[list[Count], Len(1)]
+    max_queries: Count | None
     pixel_metrics: bool
     field: FieldKeys
     save_loc: bool
-    n_overlays: NonNegativeInt
+    n_overlays: Annotated[int, Min(0), Limit(10_000)]
     loc_memory_mb: Annotated[float, Min(0)]
     progress: bool
     device: Device
@@ -126,8 +144,8 @@ class TrainConfig(Common):
 
 @dataclass
 class Preview:
-    n_queries: PositiveInt
-    row_height: PositiveInt
+    n_queries: Annotated[int, Min(1), Limit(1000)]
+    row_height: Side
     file_name: Annotated[str, Rule(lambda v: None if v and "/" not in v else "bad", what="a file name")]
 
 
@@ -141,21 +159,31 @@ class BenchmarkConfig(Common):
 
 @dataclass
 class SpeedKeys:
-    dims: Annotated[list[PositiveInt], Len(1)]
-    sizes: Annotated[list[PositiveInt], Len(1)]
-    parts: PositiveInt
-    hypotheses: PositiveInt
-    width: PositiveInt
-    height: PositiveInt
-    repeats: NonNegativeInt
+    dims: Annotated[list[Dim], Len(1)]
+    sizes: Annotated[list[Count], Len(1)]
+    parts: Annotated[int, Min(1), Limit(10_000)]
+    hypotheses: Count
+    width: Side
+    height: Side
+    repeats: Annotated[int, Min(0), Limit(100_000)]
     rank_method: Literal["count", "sort"]
     distance: Literal["exact", "mm"]
     device: Device
-    threads: NonNegativeInt
+    threads: Annotated[int, Min(0), Limit(4096)]
     indexes: Annotated[list[str], Len(1)]
     index_overrides: dict
-    views: PositiveInt
+    views: Annotated[int, Min(1), Limit(100_000)]
     noise: Annotated[float, Min(0)]
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        need = max(node["sizes"]) * node["parts"] * max(node["dims"]) * 4  # the float32 map features
+        if need > MAX_SPEED_BYTES:
+            raise ConfigError(
+                f"speed.sizes: {max(node['sizes'])} images x {node['parts']} parts x {max(node['dims'])} "
+                f"dims of float32 features take {need / 2**30:.0f} GiB, above the "
+                f"{MAX_SPEED_BYTES // 2**30} GiB this command allows; lower speed.sizes, parts or dims"
+            )
 
 
 @dataclass
@@ -165,11 +193,22 @@ class SpeedConfig(Common):
     speed: SpeedKeys
 
 
+def _cards(node: Any, key: str) -> None:
+    """``<key>.root`` holds the cards and every name of ``<key>.cards`` is one of them."""
+    from lcdicd_zoo.zoo import load_cards
+
+    load_cards(Path(node["root"]).expanduser(), node["cards"], key=key)
+
+
 @dataclass
 class ZooKeys:
-    root: str
+    root: Annotated[str, EXISTING_FOLDER]
     cards: list[str] | None
     overrides: list[str]
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        _cards(node, key)
 
 
 @dataclass
@@ -226,6 +265,140 @@ class ExportConfig(Common):
     feature: Component | None = None  # feature=<name>: export that extractor instead of the model
 
 
+@dataclass
+class PredictKeys:
+    """``predict.*``: how change boxes are cut from the LoC map."""
+
+    tau: Annotated[float, Min(0), Max(1)]
+    threshold: float | None
+
+
+@dataclass
+class PredictEval:
+    """The ``eval.*`` keys ``predict`` reads (``conf/predict.yaml``)."""
+
+    n_hypotheses: Count
+    progress: bool
+    device: Device
+    train_missing: bool
+
+
+@dataclass
+class PredictConfig(Common):
+    """``conf/predict.yaml``: one method (``method=<name>``) on a user's images."""
+
+    query: Annotated[str, required("name an image or a folder of images, query=/path"), EXISTING]
+    map: Annotated[str, required("name a folder of images or a benchmark, map=/path"), EXISTING_FOLDER]
+    predict: PredictKeys
+    eval: PredictEval
+    trainer: Trainer
+    generic_ae: Component
+    ae_baseline: Component
+    bow_vocab: Component
+    proposal_net: Component
+    proposal: Component
+    feature: Component
+    fusion: Component
+    pooling: Component
+    retrieval: Component
+    registration: Component
+    index: Component
+    method: Component
+    place_net: Component | None = None
+
+
+@dataclass
+class ConvertKeys:
+    """``convert.*`` in ``conf/convert.yaml`` (what every converter shares)."""
+
+    src: Annotated[str, required("convert <format> SRC DST"), EXISTING_FOLDER]
+    dst: Annotated[str, required("convert <format> SRC DST"), WRITABLE_DIR]
+    overwrite: bool
+    name: str | None
+    images: Literal["copy", "link"]
+    min_area_px: Count
+    connectivity: Literal[4, 8]
+    segmentation: Literal["rle", "none"]
+
+
+@dataclass
+class ConvertConfig(Common):
+    """``conf/convert.yaml``; ``converter`` is built up front (schema/construct.py)."""
+
+    convert: ConvertKeys
+    converter: Component
+
+
+SETTINGS = ("simultaneous", "gt_viewpoint")
+
+
+@dataclass
+class LeaderboardKeys:
+    """``leaderboard.*`` in ``conf/leaderboard.yaml``."""
+
+    root: Annotated[str, EXISTING_FOLDER]
+    cards: Annotated[list[str], Len(1)] | None
+    settings: Annotated[list[Literal[SETTINGS]], Len(1), Custom(_distinct)]
+    sort_by: Annotated[list[float], Len(2, 2)]
+    write_index: bool | None
+    write_cards: bool | None
+    reuse: Annotated[str, EXISTING_FOLDER] | None
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        _cards(node, key)
+
+
+def _distinct(value: Any, key: str) -> None:
+    if len(set(value)) != len(value):
+        raise ConfigError(f"{key}: lists a value twice: {value}")
+
+
+@dataclass
+class LeaderboardConfig(EvalConfig):
+    """``conf/leaderboard.yaml``: eval's keys, the leaderboard's own, checked before any card runs."""
+
+    leaderboard: LeaderboardKeys = None  # type: ignore[assignment] - required: the dataclass order
+
+    @staticmethod
+    def check_node(node: Mapping[str, Any], key: str) -> None:
+        EvalConfig.check_node(node, key)
+        lb, ev = node["leaderboard"], node["eval"]
+        x, theta = lb["sort_by"]
+        if float(x) not in [float(f) for f in ev["fractions"]]:
+            raise ConfigError(f"leaderboard.sort_by: X = {x} is not one of eval.fractions {ev['fractions']}")
+        if float(theta) not in [float(t) for t in ev["thresholds"]]:
+            raise ConfigError(
+                f"leaderboard.sort_by: theta = {theta} is not one of eval.thresholds {ev['thresholds']}"
+            )
+        if lb["reuse"] is not None:
+            _reusable(lb)
+
+
+def _reusable(lb: Mapping[str, Any]) -> None:
+    """``leaderboard.reuse``: an earlier run holding each setting's metrics.json, with the rows of every
+    card this run does not rerun."""
+    from lcdicd_zoo.zoo import load_cards
+
+    root, reuse = Path(lb["root"]).expanduser(), Path(lb["reuse"]).expanduser()
+    every = [c.name for c in load_cards(root, key="leaderboard")]
+    rerun = set(lb["cards"] or every)
+    for setting in lb["settings"]:
+        path = reuse / setting / "metrics.json"
+        if not path.is_file():
+            raise ConfigError(f"leaderboard.reuse: {path} does not exist (a leaderboard run folder holds it)")
+        try:
+            old = json.loads(path.read_text(encoding="utf-8"))
+            methods = set(old["methods"])
+        except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as exc:
+            raise ConfigError(
+                f"leaderboard.reuse: {path} is not a run's metrics ({type(exc).__name__})"
+            ) from None
+        missing = [n for n in every if n not in rerun and n not in methods]
+        if missing:
+            raise ConfigError(f"leaderboard.reuse: {path} has no results of {missing}")
+
+
 SCHEMAS: dict[str, type] = {
     "eval": EvalConfig,
     "train": TrainConfig,
@@ -234,6 +407,9 @@ SCHEMAS: dict[str, type] = {
     "zoo": ZooConfig,
     "list": ListConfig,
     "export": ExportConfig,
+    "predict": PredictConfig,
+    "convert": ConvertConfig,
+    "leaderboard": LeaderboardConfig,
 }
 
 

@@ -10,11 +10,38 @@ from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.schema.common import NonNegativeInt, PositiveInt
+from lcdicd_zoo.schema.common import (
+    MAX_CLUSTERS,
+    MAX_DIM,
+    Batch,
+    Channels,
+    Count,
+    Dim,
+    Epochs,
+    NonNegativeInt,
+    PositiveInt,
+    Side,
+)
+from lcdicd_zoo.schema.construct import (
+    check_built,
+    check_keys,
+    check_object,
+    check_optimizer,
+    check_scheduler,
+)
 from lcdicd_zoo.schema.paths import EXPORTED_MODEL
-from lcdicd_zoo.schema.types import Len, Max, Min, Rule, check
+from lcdicd_zoo.schema.types import Custom, Len, Limit, Max, Min, Rule, check
 
-Size = Annotated[list[PositiveInt], Len(2, 2)]
+Size = Annotated[list[Side], Len(2, 2)]
+Optimizer = Annotated[Any, Custom(check_optimizer)]
+Scheduler = Annotated[Any, Custom(check_scheduler)]
+Built = Annotated[Any, Custom(check_object)]
+
+
+def _component(node: Any, key: str) -> None:
+    check_component(node, key)  # a nested component (defined below the schemas that refer to it)
+
+
 Fraction = Annotated[float, Min(0), Max(1, open=True)]
 Weight = Annotated[float, Min(0)]
 Checkpoint = Annotated[str, EXPORTED_MODEL] | None
@@ -26,7 +53,7 @@ class ConvAENet:
     """``module.net``: the plain autoencoder (``ConvAutoencoder``)."""
 
     _target_: str
-    channels: Annotated[list[PositiveInt], Len(1)]
+    channels: Annotated[list[Channels], Len(1)]
     kernel_size: Annotated[int, Min(1), Rule(lambda v: None if v % 2 else "even", what="an odd positive int")]
     norm: NORMS
     input_size: Size
@@ -49,8 +76,8 @@ class AEModule:
 
     _target_: str
     net: ConvAENet
-    optimizer: Any
-    scheduler: Any = None
+    optimizer: Optimizer
+    scheduler: Scheduler = None
     n_previews: PositiveInt = 8
 
 
@@ -62,8 +89,8 @@ class GenericAEModel:
     _recursive_: bool
     name: str
     module: AEModule
-    max_epochs: PositiveInt
-    batch_size: PositiveInt
+    max_epochs: Epochs
+    batch_size: Batch
     val_fraction: Fraction
     num_workers: NonNegativeInt = 0
     checkpoint: Checkpoint = None
@@ -86,8 +113,8 @@ class TrainingBudget:
     """``ae_baseline.budget`` / ``shared_budget`` (``lcdicd_zoo.training.budget.Budget``)."""
 
     kind: Literal["epochs", "steps", "converge"]
-    epochs: PositiveInt = 12
-    steps: PositiveInt = 300
+    epochs: Epochs = 12
+    steps: Count = 300
     patience: PositiveInt = 3
     window: PositiveInt = 10
     min_delta: Annotated[float, Min(0), Max(1, open=True)] = 0.01
@@ -100,13 +127,13 @@ class AEBaselineModel:
     _target_: str
     _recursive_: bool
     name: str
-    k: PositiveInt
+    k: Annotated[int, Min(1), Limit(MAX_CLUSTERS)]
     variant: Literal["generic", "season_specific"]
     descriptor: Descriptor
     kmeans: KMeans
     module: AEModule
     budget: TrainingBudget
-    batch_size: PositiveInt
+    batch_size: Batch
     init: Literal["scratch", "shared", "generic_ae"] = "scratch"
     shared_budget: TrainingBudget | None = None
     generic_ae: Any = None
@@ -136,9 +163,9 @@ class BowVocabModel:
     _target_: str
     name: str
     size: Size
-    words: Annotated[int, Min(2)]
+    words: Annotated[int, Min(2), Limit(MAX_DIM)]
     detector: BowDetector
-    max_descriptors: PositiveInt
+    max_descriptors: Count
     max_iter: PositiveInt
     checkpoint: Checkpoint = None
 
@@ -155,8 +182,8 @@ class ObjectnessNet:
     """``proposal_net.module.net``: the plain CenterNet (``ObjectnessNet``)."""
 
     _target_: str
-    channels: Annotated[list[PositiveInt], Len(2)]
-    head_channels: PositiveInt
+    channels: Annotated[list[Channels], Len(2)]
+    head_channels: Channels
     input_size: Size
 
     @staticmethod
@@ -170,8 +197,8 @@ class ProposalNetModule:
 
     _target_: str
     net: ObjectnessNet
-    optimizer: Any
-    scheduler: Any = None
+    optimizer: Optimizer
+    scheduler: Scheduler = None
     size_weight: Weight = 0.1
 
 
@@ -183,8 +210,8 @@ class ProposalNetModel:
     _recursive_: bool
     name: str
     module: ProposalNetModule
-    max_epochs: PositiveInt
-    batch_size: PositiveInt
+    max_epochs: Epochs
+    batch_size: Batch
     val_fraction: Fraction
     flip: bool = True
     checkpoint: Checkpoint = None
@@ -195,8 +222,8 @@ class PlaceNetNet:
     """``place_net.module.net``: the plain network (``PlaceNet``)."""
 
     _target_: str
-    channels: Annotated[list[PositiveInt], Len(1)]
-    dim: PositiveInt
+    channels: Annotated[list[Channels], Len(1)]
+    dim: Dim
     input_size: Size
     pool: Literal["gem", "flatten"] = "flatten"
     p: Annotated[float, Min(0, open=True)] = 3.0
@@ -213,10 +240,10 @@ class PlaceNetModule:
 
     _target_: str
     net: PlaceNetNet
-    loss: Any
-    optimizer: Any
-    miner: Any = None
-    scheduler: Any = None
+    loss: Built
+    optimizer: Optimizer
+    miner: Built = None
+    scheduler: Scheduler = None
 
 
 @dataclass
@@ -239,7 +266,7 @@ class PlaceNetModel:
     name: str
     proposal: Any  # the run's proposal config, checked as `proposal`
     module: PlaceNetModule
-    max_epochs: PositiveInt
+    max_epochs: Epochs
     batch_classes: Annotated[int, Min(2)]
     augment: PlaceNetAugment | None = None
     num_workers: NonNegativeInt = 0
@@ -257,7 +284,7 @@ class DetectorProposals:
     score_threshold: Annotated[float, Min(0), Max(1)]
     top_k: NonNegativeInt
     nms_iou: Annotated[float, Min(0), Max(1)]
-    candidates: PositiveInt = 100
+    candidates: Count = 100
 
 
 @dataclass
@@ -269,12 +296,12 @@ class LCDICDMethod:
     feature: Any
     fusion: Any
     pooling: Any
-    n_hypotheses: PositiveInt
+    n_hypotheses: Count
     w_full: Weight
     w_opr: Weight
     squared: bool
-    index: Any  # conf/index/: checked by its own constructor
-    batch_images: PositiveInt
+    index: Annotated[Any, Custom(_component)]  # conf/index/: built (construct.py)
+    batch_images: Batch
     cache_features: bool
     progress: bool
     opr_weighting: Literal["paper_total", "per_part"] = "paper_total"
@@ -480,10 +507,28 @@ BY_TARGET: dict[str, type] = {
 }
 
 
+#: components without a schema that are cheap to build and have no side effects: built up front
+BUILT = (
+    "lcdicd_zoo.retrieval.index.DenseIndex",
+    "lcdicd_zoo.retrieval.index.ExactIndex",
+    "lcdicd_zoo.retrieval.index.FaissIndex",
+    "lcdicd_zoo.data.convert.pairs.PairsConverter",
+    "lcdicd_zoo.data.convert.vl_cmu_cd.VLCMUCDConverter",
+    "lcdicd_zoo.data.convert.pcd.PCDConverter",
+    "lcdicd_zoo.data.convert.changesim.ChangeSimConverter",
+    "lcdicd_zoo.data.convert.nclt.NCLTConverter",
+)
+
+
 def check_component(node: Any, key: str) -> None:
     """Check a component node by its ``_target_`` (a node of a user's own class passes unchecked)."""
     if not isinstance(node, dict) or "_target_" not in node:
         raise ConfigError(f"{key}: expected a component config with a _target_, got {node!r}")
-    schema = BY_TARGET.get(str(node["_target_"]))
+    target = str(node["_target_"])
+    schema = BY_TARGET.get(target)
     if schema is not None:
         check(schema, node, key)
+    elif target in BUILT:
+        check_built(node, key)
+    else:  # a shipped component without a schema, or a user's own: its signature's keys
+        check_keys(node, key, must_import=target.startswith("lcdicd_zoo."))

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import re
+import tempfile
 from pathlib import Path
 
 from lcdicd_zoo.schema.types import Rule
@@ -11,15 +13,29 @@ ANNOTATIONS_FILE = "annotations.json"
 
 
 def _creatable(value: str | None) -> str | None:
-    """A folder that exists or can be created: no file at its place or at any of its parents'."""
+    """A folder that exists or can be created, and written: no file at its place or at any of its
+    parents', and the nearest existing one takes a new folder (tried: a probe folder made and removed,
+    which also catches read-only file systems and folders such as /proc where nothing can be made)."""
     if value is None:
         return None
     path = Path(value).expanduser()
     if path.exists() and not path.is_dir():
         return f"{path} is a file, not a folder"
-    for parent in path.parents:
-        if parent.exists():
-            return None if parent.is_dir() else f"{path} cannot be created: {parent} is a file"
+    for folder in (path, *path.parents):
+        if folder.exists():
+            if not folder.is_dir():
+                return f"{path} cannot be created: {folder} is a file"
+            return _writable(path, folder)
+    return None
+
+
+def _writable(path: Path, folder: Path) -> str | None:
+    try:
+        probe = tempfile.mkdtemp(prefix=".lcdicd_zoo-probe-", dir=folder)
+    except OSError as exc:
+        where = "" if folder == path else f": {folder}"
+        return f"{path} cannot be written{where}: {exc.strerror or type(exc).__name__}"
+    os.rmdir(probe)
     return None
 
 
@@ -82,6 +98,31 @@ def _accelerator_available(value: str) -> str | None:
     return None
 
 
+def required(example: str) -> Rule:
+    """A key with no default (``???``): refused with one line saying what to set."""
+    return Rule(lambda v: f"required: {example}" if v in ("", "???", None) else None)
+
+
+def _existing(value: str) -> str | None:
+    if value in ("", "???"):
+        return None  # said by ``required``
+    path = Path(value).expanduser()
+    return None if path.exists() else f"no file or folder {path}"
+
+
+def _existing_folder(value: str) -> str | None:
+    if value in ("", "???"):
+        return None
+    path = Path(value).expanduser()
+    if not path.exists():
+        return f"no folder {path}"
+    return None if path.is_dir() else f"{path} is a file, not a folder"
+
+
+#: a file or folder that exists (``predict``'s ``query``)
+EXISTING = Rule(_existing)
+#: a folder that exists (``predict``'s ``map``, ``convert.src``, ``zoo.root``)
+EXISTING_FOLDER = Rule(_existing_folder)
 #: a folder written by the run (exists as a folder, or can be created)
 WRITABLE_DIR = Rule(_creatable)
 #: ``data.root``: an existing folder with annotations.json

@@ -42,6 +42,14 @@ class Max:
 
 
 @dataclass(frozen=True)
+class Limit:
+    """``value <= bound``, a generous limit on a size a user types (against typos that would hang or run
+    out of memory), left out of the type's words: ``eval.db_size: 20000000 is above the limit 10000000``."""
+
+    bound: float
+
+
+@dataclass(frozen=True)
 class Len:
     """A list of ``min`` to ``max`` items."""
 
@@ -145,6 +153,19 @@ def _matches(tp: Any, value: Any) -> bool:
     return True
 
 
+def _over_limit(tp: Any, value: Any) -> bool:
+    """Whether ``value`` fits ``tp`` but for a :class:`Limit`."""
+    if typing.get_origin(tp) is not Annotated:
+        return False
+    base, *meta = typing.get_args(tp)
+    limits = [m for m in meta if isinstance(m, Limit)]
+    if not limits or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    rest = [m for m in meta if not isinstance(m, Limit)]
+    unlimited = Annotated[(base, *rest)] if rest else base
+    return value > min(m.bound for m in limits) and _matches(unlimited, value)
+
+
 def _kind_matches(tp: Any, value: Any) -> bool:
     """Whether ``value`` has the plain kind of ``tp`` (a string for a path rule, a dict for a node)."""
     while typing.get_origin(tp) is Annotated:
@@ -176,6 +197,11 @@ def check(tp: Any, value: Any, key: str) -> None:
                 raise _fail(key, tp, value)
             if isinstance(m, Max) and (value > m.bound or (m.open and value == m.bound)):
                 raise _fail(key, tp, value)
+            if isinstance(m, Limit) and value > m.bound:
+                raise ConfigError(
+                    f"{key}: {value} is above the limit {_num(m.bound)} (a bound against typos that would "
+                    "hang or run out of memory)"
+                )
             if isinstance(m, Len) and (len(value) < m.min or (m.max is not None and len(value) > m.max)):
                 raise _fail(key, tp, value)
             if isinstance(m, Custom):
@@ -188,6 +214,9 @@ def check(tp: Any, value: Any, key: str) -> None:
     if origin in (Union, types.UnionType):
         if any(_matches(alt, value) for alt in args):
             return
+        for alt in args:  # a size of the right kind above its limit: the limit's own message
+            if _over_limit(alt, value):
+                check(alt, value, key)
         for alt in args:  # an alternative of the right kind whose own condition fails says why
             if _kind_matches(alt, value):
                 check(alt, value, key)

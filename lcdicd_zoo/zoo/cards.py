@@ -59,9 +59,11 @@ class Card:
         return config[len(prefix) : -len(suffix)]
 
 
-def load_cards(root: Path, names: list[str] | None = None) -> list[Card]:
+def load_cards(root: Path, names: list[str] | None = None, key: str = "zoo") -> list[Card]:
+    """The cards under ``root`` (all, or those ``names``); ``key``: the command's keys, for messages
+    (``zoo.root`` / ``leaderboard.root``)."""
     if not root.is_dir():
-        raise UserError(f"zoo.root={root} is not a folder (run from a source checkout, or set zoo.root)")
+        raise UserError(f"{key}.root={root} is not a folder (run from a source checkout, or set {key}.root)")
     cards = []
     for meta_path in sorted(root.glob("*/metafile.yml")):
         meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
@@ -79,7 +81,7 @@ def load_cards(root: Path, names: list[str] | None = None) -> list[Card]:
         known = {c.name for c in cards}
         missing = sorted(set(names) - known)
         if missing:
-            raise UserError(f"zoo.cards: no card {missing} under {root}; cards: {sorted(known)}")
+            raise UserError(f"{key}.cards: no card {missing} under {root}; cards: {sorted(known)}")
         cards = [c for c in cards if c.name in names]
     return cards
 

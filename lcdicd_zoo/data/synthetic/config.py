@@ -17,6 +17,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 # Bump whenever the generator's output (any image byte or JSON value) changes for the same config.
+#: generous bounds (README "Configuration"): a typo is refused instead of hanging or running out of memory
+MAX_SIDE = 8192  # pixels: an image's side (the schemas' bound on every image and input size too)
+MAX_PLACES = 100_000  # places of one kind (route, distractor, train)
 GENERATOR_VERSION = "1.1.0"  # 1.1.0: train images carry their objects' boxes (format 1.2)
 
 SESSIONS = ("WI", "SP", "SU", "AU")
@@ -280,15 +283,22 @@ class SyntheticConfig:
             ("seed", self.seed >= 0, "must be >= 0"),
             ("image_width", self.image_width >= 16, "must be >= 16"),
             ("image_height", self.image_height >= 16, "must be >= 16"),
+            ("image_width", self.image_width <= MAX_SIDE, f"must be <= {MAX_SIDE}"),
+            ("image_height", self.image_height <= MAX_SIDE, f"must be <= {MAX_SIDE}"),
             ("canvas_scale", 1.0 <= self.canvas_scale <= 3.0, "must be in [1, 3]"),
             ("n_route_places", self.n_route_places >= 0, "must be >= 0"),
+            ("n_route_places", self.n_route_places <= MAX_PLACES, f"must be <= {MAX_PLACES}"),
             ("queries_per_place", 1 <= self.queries_per_place <= 12, "must be in [1, 12]"),
             ("n_distractor_places", self.n_distractor_places >= 0, "must be >= 0"),
+            ("n_distractor_places", self.n_distractor_places <= MAX_PLACES, f"must be <= {MAX_PLACES}"),
             ("distractor_sessions_per_place", 1 <= self.distractor_sessions_per_place <= 4, "must be 1..4"),
             ("n_train_places", self.n_train_places >= 0, "must be >= 0"),
+            ("n_train_places", self.n_train_places <= MAX_PLACES, f"must be <= {MAX_PLACES}"),
             ("train_sessions_per_place", 1 <= self.train_sessions_per_place <= 4, "must be 1..4"),
             ("n_building_styles", self.n_building_styles >= 1, "must be >= 1"),
+            ("n_building_styles", self.n_building_styles <= 1000, "must be <= 1000"),
             ("n_tree_styles", self.n_tree_styles >= 1, "must be >= 1"),
+            ("n_tree_styles", self.n_tree_styles <= 1000, "must be <= 1000"),
             ("season_strength", 0.0 <= self.season_strength <= 2.0, "must be in [0, 2]"),
             (
                 "objects.road_slots_max",

@@ -39,6 +39,7 @@ class AEBaselineDetector(ChangeDetector):
         self.descriptor_net = None
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
+        self.model.map_groups(bench)  # k against the map before any model trains
         self.descriptor_net = self.model.descriptor_net(bench, context)
         self.aes = ClusteredAEs(find_or_fit(self.model, bench, context))
         self.aes.net.to(context.device)

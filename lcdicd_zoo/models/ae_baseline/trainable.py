@@ -244,18 +244,24 @@ class AEBaselineTrainable:
             return start.load(find_or_fit(start, bench, context)).state_dict()
         return load_network(find_or_fit(shared, bench, context) / WEIGHTS).state_dict()
 
-    def fit(
-        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
-    ) -> dict[str, Any] | None:
+    def map_groups(self, bench: Benchmark) -> dict[str, list[int]]:
+        """The map image ids of each training group, refused when a group has fewer images than ``k``
+        clusters: checked before anything trains (the generic AE, the shared AE) or is locked."""
         groups = session_groups(bench, self.variant)
         if not groups:
             raise UserError(f"{bench.root}: the benchmark has no map images to train the AE baseline on")
-        for name, ids in groups.items():  # before the generic and shared AEs train, not after
+        for name, ids in groups.items():
             if len(ids) < self.k:
                 raise ConfigError(
-                    f"ae_baseline.k={self.k} clusters but only {len(ids)} map ({name}) images to cluster; "
-                    "lower ae_baseline.k"
+                    f"{self.name}.k={self.k} clusters but only {len(ids)} map ({name}) images to cluster; "
+                    f"lower {self.name}.k"
                 )
+        return groups
+
+    def fit(
+        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
+    ) -> dict[str, Any] | None:
+        groups = self.map_groups(bench)
         net = self.descriptor_net(bench, context)  # may train the generic AE first (seeding itself)
         start = self.shared_start(bench, context)  # may train the shared AE first (seeding itself)
         L.seed_everything(context.seed, workers=True)
@@ -419,6 +425,20 @@ class SharedAETrainable:
             "batch_size": self.parent.batch_size,
             "images": "every map reference",
         }
+
+    def map_groups(self, bench: Benchmark) -> dict[str, list[int]]:
+        """The map image ids of each training group, refused when a group has fewer images than ``k``
+        clusters: checked before anything trains (the generic AE, the shared AE) or is locked."""
+        groups = session_groups(bench, self.variant)
+        if not groups:
+            raise UserError(f"{bench.root}: the benchmark has no map images to train the AE baseline on")
+        for name, ids in groups.items():
+            if len(ids) < self.k:
+                raise ConfigError(
+                    f"{self.name}.k={self.k} clusters but only {len(ids)} map ({name}) images to cluster; "
+                    f"lower {self.name}.k"
+                )
+        return groups
 
     def fit(
         self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
