@@ -362,6 +362,7 @@ CASES = [
     Case("predict device cuda", ["predict", "query={file}", "map={root}", "eval.device=cuda"], "eval.device: 'cuda' needs a CUDA GPU",
          marks=[pytest.mark.skipif(not NO_GPU, reason="this machine has a GPU")]),
     Case("predict method key", ["predict", "query={file}", "map={root}", "method=random", "+method.foo=1"], "method.foo: unknown key; method has _target_, seed"),
+    Case("built during the run", ["predict", "query={file}", "map={root}", "method=random", "method._target_=mypkg.nope.Detector"], "method: cannot be built: ImportError: Error loading 'mypkg.nope.Detector'"),
     Case("export train_missing names its key", ["export", *EXPORT_SMALL, "model=generic_ae", "out={root}/o", "export.train_missing=false", "generic_ae.max_epochs=2"], "or allow export.train_missing=true",
          setup=_cached(lambda c: None), needs_cache=True),
     Case("given checkpoint damaged", ["eval", *SMALL, "methods=[lcdicd]", "generic_ae.checkpoint={given}"], "generic_ae.checkpoint={given}: damaged (model.pt: content differs from the manifest (sha256))",

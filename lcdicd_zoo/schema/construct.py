@@ -17,6 +17,7 @@ one line naming the node's ``full_key``).
 
 from __future__ import annotations
 
+import importlib
 import inspect
 import re
 from collections.abc import Callable
@@ -36,16 +37,31 @@ def one_line(exc: BaseException) -> str:
 
 def target_of(node: Any, key: str) -> Callable[..., Any]:
     """The callable ``node._target_`` names; refused when it does not import."""
-    from hydra.utils import get_object
-
     target = node.get("_target_")
     if not isinstance(target, str) or not target:
         raise ConfigError(f"{key}._target_: expected a dotted class or function name, got {target!r}")
     try:
-        return get_object(target)
+        return _locate(target)
     except Exception as exc:  # noqa: BLE001 - ImportError, AttributeError, a module's own import error
-        cause = exc.__cause__ or exc
-        raise ConfigError(f"{key}._target_: cannot import {target!r} ({type(cause).__name__})") from None
+        raise ConfigError(f"{key}._target_: cannot import {target!r} ({type(exc).__name__})") from None
+
+
+def _locate(path: str) -> Any:
+    """``a.b.C``: the longest importable module prefix, then attributes (as Hydra finds a target, but
+    without Hydra's error log: a user's class that does not import here is no error yet)."""
+    parts = path.split(".")
+    for cut in range(len(parts), 0, -1):
+        module = ".".join(parts[:cut])
+        try:
+            obj = importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if exc.name and not module.startswith(exc.name):
+                raise  # the module exists but needs another that is missing: that is the error
+            continue
+        for name in parts[cut:]:
+            obj = getattr(obj, name)
+        return obj
+    raise ModuleNotFoundError(f"no module {parts[0]!r}")
 
 
 def check_keys(node: Any, key: str, must_import: bool = True) -> Callable[..., Any] | None:
