@@ -383,7 +383,13 @@ def world(tmp_path_factory: pytest.TempPathFactory) -> dict:
     finally:
         mp.undo()
     assert code == 0, text[-3000:]
-    return {"root": root, "file": root / "a_file", "cache": cache}
+    return {"root": root, "file": root / "a_file", "cache": cache, "text": text}
+
+
+def test_eval_progress_false_hides_the_ae_baselines_cluster_bar(world: dict) -> None:
+    """The world's eval trained the AE baseline's 2 cluster AEs with eval.progress=false: no tqdm bar
+    ("ae_baseline: 2 cluster AEs") in its output (before issue 23 the bar ignored the key)."""
+    assert "ae_baseline" in world["text"] and "cluster AEs" not in world["text"]
 
 
 def test_the_table_has_at_least_40_bad_inputs() -> None:

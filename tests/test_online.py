@@ -212,6 +212,9 @@ def test_an_earlier_save_without_hashes_loads_with_its_shapes_checked(saved) -> 
     torch.save({"ids": torch.arange(2), "feats": torch.zeros(2, 6, 192)}, folder / "features.pt")
     with pytest.warns(UserWarning), pytest.raises(MapError, match=r"ids must be \(3,\) int64"):
         SLAMMap.load(folder, slam)
+    (folder / "features.pt").write_bytes((folder / "features.pt").read_bytes()[:300])  # truncated
+    with pytest.warns(UserWarning), pytest.raises(MapError, match=r"features.pt: cannot be read \("):
+        SLAMMap.load(folder, slam)
 
 
 def test_load_verifies_before_it_builds_the_detector(tmp_path: Path) -> None:
