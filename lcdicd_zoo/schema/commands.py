@@ -41,7 +41,7 @@ Component = Annotated[Any, Custom(check_component)]
 Device = Annotated[str, DEVICE_NAME, DEVICE_AVAILABLE]
 Percent = Annotated[float, Min(0, open=True), Max(100)]
 Threshold = Annotated[float, Min(0, open=True), Max(1)]
-MAX_SPEED_BYTES = 64 * 2**30  # speed's synthetic map features (README "Speed")
+MAX_SPEED_BYTES = 64 * 2**30  # speed's synthetic map features (README, "Command line": **Errors.**)
 
 
 @dataclass

@@ -17,9 +17,9 @@ from lcdicd_zoo.schema.types import Custom, Len, Limit, Max, Min, Rule, check
 
 PositiveInt = Annotated[int, Min(1)]
 NonNegativeInt = Annotated[int, Min(0)]
-# Generous upper bounds on the sizes a user types (README "Configuration"): far above any run this
-# package is sized for, low enough that a typo (an extra zero or three) is refused up front instead of
-# hanging or running out of memory.
+# Generous upper bounds on the sizes a user types (README, "Command line": its **Errors.** paragraph):
+# far above any run this package is sized for, low enough that a typo (an extra zero or three) is
+# refused up front instead of hanging or running out of memory.
 MAX_SIDE = SYNTHETIC_MAX_SIDE  # pixels: an image's, a crop's or a network input's side
 MAX_CHANNELS = 4096  # a network layer's channels
 MAX_DIM = 65536  # a feature vector's length

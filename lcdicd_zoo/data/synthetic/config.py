@@ -16,11 +16,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-# Bump whenever the generator's output (any image byte or JSON value) changes for the same config.
-#: generous bounds (README "Configuration"): a typo is refused instead of hanging or running out of memory
+#: generous bounds (README, "Command line", **Errors.**): a typo is refused instead of hanging or
+#: running out of memory
 MAX_SIDE = 8192  # pixels: an image's side (the schemas' bound on every image and input size too)
 MAX_PLACES = 100_000  # places of one kind (route, distractor, train)
-GENERATOR_VERSION = "1.1.0"  # 1.1.0: train images carry their objects' boxes (format 1.2)
+# Bump whenever the generator's output (any image byte or JSON value) changes for the same config.
+# 1.1.0: train images carry their objects' boxes (format 1.2); 1.2.0: train pairs (format 1.3)
+GENERATOR_VERSION = "1.2.0"
 
 SESSIONS = ("WI", "SP", "SU", "AU")
 CATEGORIES = ("car", "pedestrian", "construction_machine", "poster", "table", "whiteboard")
@@ -238,6 +240,9 @@ class SyntheticConfig:
     distractor_sessions_per_place: int = _f(2, "sessions rendered per distractor place (1..4)")
     n_train_places: int = _f(40, "independent places for training the generic AE")
     train_sessions_per_place: int = _f(4, "sessions rendered per train place (1..4)")
+    train_pairs_per_place: int = _f(
+        12, "train pairs per train place: ordered (query, reference) session pairings (0..12, <= n*(n-1))"
+    )
     n_building_styles: int = _f(6, "shared facade styles (small => places look alike)")
     n_tree_styles: int = _f(4, "shared tree styles")
     season_strength: float = _f(
@@ -295,6 +300,7 @@ class SyntheticConfig:
             ("n_train_places", self.n_train_places >= 0, "must be >= 0"),
             ("n_train_places", self.n_train_places <= MAX_PLACES, f"must be <= {MAX_PLACES}"),
             ("train_sessions_per_place", 1 <= self.train_sessions_per_place <= 4, "must be 1..4"),
+            ("train_pairs_per_place", 0 <= self.train_pairs_per_place <= 12, "must be 0..12"),
             ("n_building_styles", self.n_building_styles >= 1, "must be >= 1"),
             ("n_building_styles", self.n_building_styles <= 1000, "must be <= 1000"),
             ("n_tree_styles", self.n_tree_styles >= 1, "must be >= 1"),
