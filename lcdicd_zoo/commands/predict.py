@@ -37,6 +37,7 @@ from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.box_ap import detect_changes
 from lcdicd_zoo.evaluation.inputs import as_loc_map
 from lcdicd_zoo.evaluation.thresholds import ScoreRange
+from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
@@ -130,6 +131,7 @@ def build_detector(cfg: DictConfig) -> ChangeDetector:
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
+    validate("predict", cfg)  # every key before any work (the Python API; the CLI checked it already)
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     name = method_name(cfg)
@@ -152,6 +154,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         device=str(cfg.eval.device),
         work_dir=out_dir / ARTEFACTS / name,
         train_missing=bool(cfg.eval.train_missing),
+        progress=bool(cfg.eval.progress),
         trainer=trainer,
         cache_dir=cfg.cache_dir,
     )

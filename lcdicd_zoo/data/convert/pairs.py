@@ -15,6 +15,7 @@ changes in t1's pixels: what a change detector learns from.
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,9 @@ from lcdicd_zoo.data.convert.converter import Converter
 
 MASK_RULES = ("nonzero", "white", "black")
 PAIR_FOLDERS = ("t0", "t1", "mask")
+LOSSY = (".jpg", ".jpeg")  # masks whose compression noise leaves faint values around every edge
+
+log = logging.getLogger(__name__)
 
 
 def binary_change(labels: np.ndarray, rule: str) -> np.ndarray:
@@ -45,6 +49,26 @@ class PairsConverter(Converter):
         self.mask_rule, self.category = mask_rule, category
 
     def convert(self, src: Path, out: BenchmarkBuilder) -> None:
+        self._noisy: list[tuple[Path, int]] = []  # lossy masks under nonzero: (file, pixels of 1..127)
+        self._convert(src, out)
+        noisy = self._noisy
+        if noisy:
+            faint = sum(n for _, n in noisy)
+            files = str(noisy[0][0]) + (f" and {len(noisy) - 1} more" if len(noisy) > 1 else "")
+            log.warning(
+                "converter.mask_rule=nonzero reads %d JPEG mask(s) (%s): their compression noise, %d pixels "
+                "of value 1..127, becomes changes; converter.mask_rule=white counts only values >= 128",
+                len(noisy), files, faint,
+            )  # fmt: skip
+
+    def _changed(self, mask: Path) -> np.ndarray:
+        """The mask's change pixels (int64 0 / 1) under the rule; a lossy mask's faint pixels noted."""
+        labels = read_label_map(mask)
+        if self.mask_rule == "nonzero" and mask.suffix.lower() in LOSSY:
+            self._noisy.append((mask, int(((labels > 0) & (labels < 128)).sum())))
+        return binary_change(labels, self.mask_rule).astype(np.int64)
+
+    def _convert(self, src: Path, out: BenchmarkBuilder) -> None:
         folders = {f"{k}/": list_images(src / k, f"{k}/ of a pairs folder") for k in ("t0", "t1", "mask")}
         classes = {1: ("changed", self.category)}
         for place, stem in enumerate(match_stems(folders, src)):
@@ -52,8 +76,7 @@ class PairsConverter(Converter):
             ref = out.add_image(t0, f"map/{t0.name}", "map", "t0", place)
             query = out.add_image(t1, f"query/{t1.name}", "query", "t1", place)
             out.add_pair(query, ref, aligned=True)
-            changed = binary_change(read_label_map(mask), self.mask_rule)
-            out.add_changes(query, changed.astype(np.int64), classes, mask)
+            out.add_changes(query, self._changed(mask), classes, mask)
         train = src / "train"
         if not train.exists():
             return
@@ -70,5 +93,4 @@ class PairsConverter(Converter):
             t0, t1, mask = (pairs[f"{k}/"][stem] for k in PAIR_FOLDERS)
             ref = out.add_image(t0, f"train/t0/{t0.name}", "train", "t0", None)
             query = out.add_image(t1, f"train/t1/{t1.name}", "train", "t1", None)
-            changed = binary_change(read_label_map(mask), self.mask_rule)
-            out.add_train_pair(query, ref, changed.astype(np.int64), classes, mask)
+            out.add_train_pair(query, ref, self._changed(mask), classes, mask)
