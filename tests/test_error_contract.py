@@ -156,6 +156,26 @@ def _truncate(pattern: str, size: int) -> Callable[[Path], None]:
     return lambda cache: _one(cache, pattern).write_bytes(_one(cache, pattern).read_bytes()[:size])
 
 
+def _siamese_given_other(world: dict, case_dir: Path) -> dict:
+    """The small benchmark and a ``checkpoint`` folder whose model.pt holds a ResNet siamese network's
+    weights (its manifest matching them), given to fc_siam_diff."""
+    from lcdicd_zoo.models.siamese.torch_model import SiameseResNet
+    from lcdicd_zoo.store.digest import sha256_file
+
+    bench = _bad_folder(lambda d, r: None)(world, case_dir)["bench"]
+    given = case_dir / "given"
+    given.mkdir()
+    torch.save({"state_dict": SiameseResNet(stage=1).state_dict()}, given / "model.pt")
+    weights = given / "model.pt"
+    manifest = {
+        "cache_format": 1,
+        "weights": "model.pt",
+        "files": {"model.pt": {"size": weights.stat().st_size, "sha256": sha256_file(weights)}},
+    }
+    (given / "manifest.json").write_text(json.dumps(manifest), encoding="utf-8")
+    return {"bench": bench, "given": given}
+
+
 def _given_damaged(world: dict, case_dir: Path) -> dict:
     given = case_dir / "given"
     shutil.copytree(_one(world["cache"], "models/generic_ae/*/manifest.json").parent, given)
@@ -290,6 +310,15 @@ CASES = [
          setup=_bad_folder(_train_pair(lambda tp: tp.__setitem__("reference_id", 3)))),
     Case("train pair segmentation outside its box", FOLDER, "train_pairs[0] (id=1), changes[1] (id=2), field 'segmentation': its pixels span columns 21..23, rows 10..11, outside the bbox [20.0, 10.0, 2.0, 5.0]",
          setup=_bad_folder(_train_pair(lambda tp: tp["changes"][1].__setitem__("bbox", [20, 10, 2, 5])))),
+    Case("siamese eval without train pairs", ["eval", "data=folder", "data.root={bench}", "eval.db_size=all", "methods=[fc_siam_diff]"],
+         "{bench}: no train pairs (format 1.3 'train_pairs': two train images and their changes) for fc_siam_diff to learn from",
+         setup=_bad_folder(lambda d, r: None)),
+    Case("siamese train without train pairs", ["train", "model=siam_resnet", "data=folder", "data.root={bench}"],
+         "{bench}: no train pairs (format 1.3 'train_pairs': two train images and their changes) for siam_resnet to learn from",
+         setup=_bad_folder(lambda d, r: None)),
+    Case("siamese weights of another architecture", ["eval", "data=folder", "data.root={bench}", "eval.db_size=all", "methods=[fc_siam_diff]", "fc_siam_diff.checkpoint={given}"],
+         "model.pt: does not fit fc_siam_diff.module.net",
+         setup=_siamese_given_other),
     Case("pair to a query", FOLDER, "pairs[0], field 'reference_id': image 21 has role 'query', expected 'map'",
          setup=_bad_folder(_set("pairs", 0, "reference_id", 21))),
     Case("query without pair", FOLDER, "images id=21: query image has no entry in 'pairs'",

@@ -308,6 +308,9 @@ class PredictConfig(Common):
     index: Component
     method: Component
     place_net: Component | None = None
+    fc_siam_diff: Component | None = None  # method=fc_siam_diff's network (conf/model/fc_siam_diff.yaml)
+    fc_siam_conc: Component | None = None
+    siam_resnet: Component | None = None
 
 
 @dataclass

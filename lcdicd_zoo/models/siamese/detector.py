@@ -45,9 +45,10 @@ class SiameseDetector(ReferenceDetector):
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
         if not self.model.checkpoint:
-            require_train_pairs(bench, self.model.name)  # before the map is encoded for retrieval
-        super().prepare(bench, context)
+            require_train_pairs(bench, self.model.name)
+        # the network first: a given one that does not fit is refused before the map is encoded
         self.net = self.model.load(find_or_fit(self.model, bench, context)).to(context.device)
+        super().prepare(bench, context)
 
     @torch.no_grad()
     def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
