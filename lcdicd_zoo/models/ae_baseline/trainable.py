@@ -426,20 +426,6 @@ class SharedAETrainable:
             "images": "every map reference",
         }
 
-    def map_groups(self, bench: Benchmark) -> dict[str, list[int]]:
-        """The map image ids of each training group, refused when a group has fewer images than ``k``
-        clusters: checked before anything trains (the generic AE, the shared AE) or is locked."""
-        groups = session_groups(bench, self.variant)
-        if not groups:
-            raise UserError(f"{bench.root}: the benchmark has no map images to train the AE baseline on")
-        for name, ids in groups.items():
-            if len(ids) < self.k:
-                raise ConfigError(
-                    f"{self.name}.k={self.k} clusters but only {len(ids)} map ({name}) images to cluster; "
-                    f"lower {self.name}.k"
-                )
-        return groups
-
     def fit(
         self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
     ) -> dict[str, Any] | None:
