@@ -1,7 +1,7 @@
 # @package fc_siam_conc
 # FC-Siam-conc (Daudt et al. 2018): a siamese U-Net trained from scratch on the train pairs' change masks, its skip features fused by concatenation.
 #   python -m lcdicd_zoo train model=fc_siam_conc [fc_siam_conc.max_epochs=10]
-# The architecture is the paper's; input_size, the budget and the augmentation are first choices, not yet tuned (tune on data.generator.seed=1 only).
+# The architecture is the paper's. max_epochs=12 is the one budget tried on data.generator.seed=1 (fc_siam_diff, gt_viewpoint: 69.6 / 78.8 % top-20 %); input_size and the augmentation are first choices, not tuned (tune on seed 1 only).
 _target_: lcdicd_zoo.models.siamese.trainable.SiameseTrainable
 _recursive_: false             # module stays a config: each fit builds a fresh, seeded network
 name: fc_siam_conc               # this file's name: the model cache folder, `train model=fc_siam_conc` and method=fc_siam_conc
@@ -28,7 +28,7 @@ module:                        # the LightningModule trained (lightning_model.Si
     _target_: torch.optim.lr_scheduler.CosineAnnealingLR
     _partial_: true
     T_max: ${...max_epochs}    # annealed over the whole budget
-max_epochs: 30                 # the epoch budget: each epoch draws as many pairs as there are train pairs
+max_epochs: 12                 # the epoch budget: each epoch draws as many pairs as there are train pairs (12: the budget tried on seed 1)
 batch_size: 8                  # pairs per batch
 no_change_share: 0.25          # share of each epoch drawn from the pairs without change (balanced sampling)
 augment:                       # per pair; null: no augmentation

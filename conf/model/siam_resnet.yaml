@@ -1,7 +1,7 @@
 # @package siam_resnet
 # A siamese encoder-decoder on a torchvision ResNet-18 (cut after layer<stage>; weights random, a local state dict or torchvision's), its stem's and stages' features fused per scale, a light decoder, trained on the train pairs' change masks.
 #   python -m lcdicd_zoo train model=siam_resnet [siam_resnet.max_epochs=10]
-# input_size, the budget and the augmentation are first choices, not yet tuned (tune on data.generator.seed=1 only).
+# max_epochs=12 is the one budget tried on data.generator.seed=1 (fc_siam_diff, gt_viewpoint: 69.6 / 78.8 % top-20 %); input_size and the augmentation are first choices, not tuned (tune on seed 1 only).
 _target_: lcdicd_zoo.models.siamese.trainable.SiameseTrainable
 _recursive_: false             # module stays a config: each fit builds a fresh, seeded network
 name: siam_resnet               # this file's name: the model cache folder, `train model=siam_resnet` and method=siam_resnet
@@ -28,7 +28,7 @@ module:                        # the LightningModule trained (lightning_model.Si
     _target_: torch.optim.lr_scheduler.CosineAnnealingLR
     _partial_: true
     T_max: ${...max_epochs}    # annealed over the whole budget
-max_epochs: 30                 # the epoch budget: each epoch draws as many pairs as there are train pairs
+max_epochs: 12                 # the epoch budget: each epoch draws as many pairs as there are train pairs (12: the budget tried on seed 1)
 batch_size: 8                  # pairs per batch
 no_change_share: 0.25          # share of each epoch drawn from the pairs without change (balanced sampling)
 augment:                       # per pair; null: no augmentation
