@@ -115,6 +115,22 @@ def reference() -> dict:
     return json.loads((GOLDEN / "metrics.json").read_text())
 
 
+def reference_metrics() -> dict:
+    """The reference's comparable metrics (less ``benchmark.generated``, which depends on the cache)."""
+    want = reference()["metrics"]
+    want["benchmark"].pop("generated", None)
+    return want
+
+
+def reference_differences(texts: dict[str, str], metrics: dict) -> list[str]:
+    """Where a run (the texts of its :data:`EXACT` files, its :func:`comparable` metrics) differs from
+    the reference beyond the tolerance."""
+    problems = [
+        d for n in EXACT for d in text_differences(texts[n], (GOLDEN / n).read_text(encoding="utf-8"), n)
+    ]
+    return problems + differences(metrics, reference_metrics(), "metrics.json")
+
+
 def key_here(ref: dict) -> dict[str, Any]:
     """This machine's record key: :func:`machine`, the reference's packages as installed, threads."""
     return {

@@ -10,11 +10,8 @@ the table fast; tests/test_cli.py runs the same entry point in subprocesses.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import shutil
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,8 +19,7 @@ from pathlib import Path
 import pytest
 import torch
 from conftest import add_train_pairs, write_small_benchmark
-
-from lcdicd_zoo.cli import main
+from helpers import run_cli
 
 #: small models on the tiny preset: the cache the cache cases damage is built in seconds
 SMALL = [
@@ -45,21 +41,6 @@ SMALL = [
     "ae_baseline.module.net.input_size=[32,32]",
 ]
 NO_GPU = not torch.cuda.is_available()
-
-
-def run_cli(args: list[str], cwd: Path, cache: Path, monkeypatch: pytest.MonkeyPatch) -> tuple[int, str]:
-    """``python -m lcdicd_zoo *args`` in-process: (exit status, stdout + stderr)."""
-    monkeypatch.chdir(cwd)
-    monkeypatch.setenv("LCDICD_ZOO_CACHE", str(cache))
-    monkeypatch.setattr(sys, "argv", ["lcdicd_zoo"])
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
-        try:
-            main(args)
-            code = 0
-        except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else 1
-    return code, out.getvalue()
 
 
 def snapshot(root: Path) -> dict[str, tuple[int, int]]:
@@ -424,7 +405,7 @@ def world(tmp_path_factory: pytest.TempPathFactory) -> dict:
     work.mkdir()
     mp = pytest.MonkeyPatch()
     try:
-        code, text = run_cli(["eval", *SMALL, "methods=[lcdicd,ae_baseline]"], work, cache, mp)
+        code, text = run_cli(["eval", *SMALL, "methods=[lcdicd,ae_baseline]"], work, mp, cache)
     finally:
         mp.undo()
     assert code == 0, text[-3000:]
@@ -458,7 +439,7 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(
     # this machine has no internet to download one
     monkeypatch.setenv("TORCH_HOME", str(tmp_path.parent / f"{tmp_path.name}_torch_home"))
     before = snapshot(tmp_path)
-    code, text = run_cli(args, tmp_path / "work", places["cache"], monkeypatch)
+    code, text = run_cli(args, tmp_path / "work", monkeypatch, places["cache"])
     parts = case.says.format(**places, key="\0").split("\0")  # {key}: an entry's hash, any
     lines = [ln for ln in text.splitlines() if ln.startswith("error: ")]
     assert code == 2, text[-3000:]
@@ -476,7 +457,7 @@ def test_a_benchmark_without_queries_is_summarised_without_a_preview(tmp_path: P
     sheet and no traceback (before, the preview raised after the summary was printed)."""
     places = _bad_folder(_no_queries)({}, tmp_path)
     code, text = run_cli(["benchmark", "data=folder", f"data.root={places['bench']}", f"hydra.run.dir={tmp_path / 'run'}"],
-                         tmp_path, tmp_path / "cache", monkeypatch)  # fmt: skip
+                         tmp_path, monkeypatch, tmp_path / "cache")  # fmt: skip
     assert code == 0 and "Traceback" not in text, text[-2000:]
     assert "preview sheet: none written (the benchmark has no query images)" in text
     assert sorted(p.name for p in (tmp_path / "run").iterdir()) == [

@@ -32,7 +32,6 @@ from pathlib import Path
 import pytest
 from golden_tiny_eval import (
     EXACT,
-    GOLDEN,
     comparable,
     describe,
     differences,
@@ -41,6 +40,8 @@ from golden_tiny_eval import (
     record_here,
     records,
     reference,
+    reference_differences,
+    reference_metrics,
     run_tiny_eval,
     sha256,
     text_differences,
@@ -85,15 +86,9 @@ def test_tiny_eval_matches_the_reference_within_tolerance_on_any_machine(
     if gap := tolerance_gap():
         pytest.skip(gap)
     tiny_eval: Path = request.getfixturevalue("tiny_eval")
-    problems = []
-    for name in EXACT:
-        problems += text_differences(
-            (tiny_eval / name).read_text(encoding="utf-8"), (GOLDEN / name).read_text(encoding="utf-8"), name
-        )
-    want = reference()["metrics"]
-    want["benchmark"].pop("generated", None)
+    texts = {name: (tiny_eval / name).read_text(encoding="utf-8") for name in EXACT}
     got = comparable(json.loads((tiny_eval / "metrics.json").read_text()), tiny_eval)
-    problems += differences(got, want, "metrics.json")
+    problems = reference_differences(texts, got)
     assert not problems, f"{len(problems)} differences beyond the tolerance, e.g.\n" + "\n".join(
         problems[:20]
     )
@@ -126,9 +121,7 @@ def test_a_recorded_machine_names_its_key_and_matches_the_reference_shape() -> N
         assert set(rec["files"]) == set(EXACT), path.name
         assert rec["packages"].keys() == ref["packages"].keys(), path.name
         assert isinstance(rec["torch_threads"], int), path.name
-        want = json.loads(json.dumps(ref["metrics"]))
-        want["benchmark"].pop("generated", None)
-        assert differences(rec["metrics"], want, path.name) == [], path.name
+        assert differences(rec["metrics"], reference_metrics(), path.name) == [], path.name
 
 
 def test_another_machine_finds_no_record_and_scalar_kernels_get_no_tolerance(monkeypatch) -> None:

@@ -3,22 +3,18 @@ predict's output names (§7): what a command may replace, what it refuses, what 
 
 from __future__ import annotations
 
-import contextlib
-import io
 import itertools
 import json
 import shutil
-import sys
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 import torch
-from helpers import compose
+from helpers import compose, run_cli
 from hydra.utils import instantiate
 
-from lcdicd_zoo.cli import main
 from lcdicd_zoo.commands.predict import output_names
 from lcdicd_zoo.commands.predict import run as run_predict
 from lcdicd_zoo.configs import to_plain
@@ -30,20 +26,6 @@ from lcdicd_zoo.store import read_manifest, write_manifest
 from lcdicd_zoo.store.outputs import MARKER, publish, temp_folder, why_not_replaceable
 
 # ------------------------------------------------------------------------------------------ helpers
-
-
-def run_cli(args: list[str], cwd: Path, monkeypatch: pytest.MonkeyPatch) -> tuple[int, str]:
-    """``python -m lcdicd_zoo *args`` in-process: (exit status, stdout + stderr)."""
-    monkeypatch.chdir(cwd)
-    monkeypatch.setattr(sys, "argv", ["lcdicd_zoo"])
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
-        try:
-            main(args)
-            code = 0
-        except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else 1
-    return code, out.getvalue()
 
 
 def error_lines(text: str) -> list[str]:

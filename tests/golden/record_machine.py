@@ -44,13 +44,13 @@ def main() -> None:
         GOLDEN,
         comparable,
         describe,
-        differences,
         key_here,
         record_path,
         reference,
+        reference_differences,
+        reference_metrics,
         run_tiny_eval,
         sha256,
-        text_differences,
     )
 
     args = [a for a in sys.argv[1:] if a != "--check"]
@@ -66,14 +66,9 @@ def main() -> None:
         files = {name: sha256(out / name) for name in EXACT}
         texts = {name: (out / name).read_text(encoding="utf-8") for name in EXACT}
         metrics = comparable(json.loads((out / "metrics.json").read_text()), out)
-    want = json.loads(json.dumps(ref["metrics"]))
-    want["benchmark"].pop("generated", None)
-    problems = [
-        d for n in EXACT for d in text_differences(texts[n], (GOLDEN / n).read_text(encoding="utf-8"), n)
-    ]
-    problems += differences(metrics, want, "metrics.json")
+    problems = reference_differences(texts, metrics)
     same_files = [n for n in EXACT if files[n] == sha256(GOLDEN / n)]
-    deviations = sorted(largest_deviations(metrics, want), reverse=True)
+    deviations = sorted(largest_deviations(metrics, reference_metrics()), reverse=True)
     print(f"machine: {describe(key)}")
     print(f"files byte-identical to the reference: {same_files or 'none'}")
     print(f"metrics.json numbers that differ at all: {len(deviations)}; the largest:")

@@ -22,7 +22,7 @@ from lcdicd_zoo.models.reference.detector import ReferenceDetector
 from lcdicd_zoo.models.reference.registration import HomographyRegistration
 from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval
 from lcdicd_zoo.models.siamese.torch_model import change_probability
-from lcdicd_zoo.models.siamese.trainable import SiameseTrainable, require_train_pairs
+from lcdicd_zoo.models.siamese.trainable import SiameseTrainable
 from lcdicd_zoo.training import find_or_fit
 
 
@@ -45,7 +45,7 @@ class SiameseDetector(ReferenceDetector):
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
         if not self.model.checkpoint:
-            require_train_pairs(bench, self.model.name)
+            self.model.check_data(bench)
         # the network first: a given one that does not fit is refused before the map is encoded
         self.net = self.model.load(find_or_fit(self.model, bench, context)).to(context.device)
         super().prepare(bench, context)

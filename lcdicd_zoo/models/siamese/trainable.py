@@ -18,6 +18,7 @@ from torch.utils.data import DataLoader, WeightedRandomSampler
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.export import ExportSamples, OnnxGraph
 from lcdicd_zoo.features.base import file_digest
@@ -170,7 +171,8 @@ class SiameseTrainable:
             pairs.append((torch.from_numpy(reference), torch.from_numpy(query)))
 
         def reference(ref: torch.Tensor, qry: torch.Tensor) -> list[torch.Tensor]:
-            r, q = (x.permute(2, 0, 1)[None].float() / 255.0 for x in (ref, qry))
+            # eval's path: images decoded by to_tensor, the detector's change_probability
+            r, q = (to_tensor(x.numpy())[None] for x in (ref, qry))
             return [change_probability(net, r, q, self.input_size)[0, 0]]
 
         h, w = self.input_size
