@@ -181,6 +181,153 @@ def test_pairs_bad_layouts(tmp_path: Path, breakage, message: str) -> None:
     assert not (tmp_path / "out").exists() and not list(tmp_path.glob("out.tmp-*"))
 
 
+def make_levir(src: Path) -> None:
+    """An A/B/label folder with split lists (LEVIR-CD / WHU-CD as BIT-CD and open-cd ship them): pairs
+    p1 (40x30), p2 (20x16: another size), p3 and p4 (40x30). p1's label: rows 1..2 x cols 2..4 (6 px,
+    box [2, 1, 3, 2]); p2's: the pixel (15, 19), box [19, 15, 1, 1]; p3, p4: empty.
+    list/test.txt: p1.png, p2 (a stem); train.txt: p3.png; val.txt: p4.png."""
+    sizes = {"p1": (30, 40), "p2": (16, 20), "p3": (30, 40), "p4": (30, 40)}
+    for i, (stem, (h, w)) in enumerate(sizes.items()):
+        _img(src / "A" / f"{stem}.png", h, w, 2 * i)
+        _img(src / "B" / f"{stem}.png", h, w, 2 * i + 1)
+        _grey(src / "label" / f"{stem}.png", np.zeros((h, w)))
+    m = np.zeros((30, 40), np.uint8)
+    m[1:3, 2:5] = 255
+    _grey(src / "label" / "p1.png", m)
+    m = np.zeros((16, 20), np.uint8)
+    m[15, 19] = 255
+    _grey(src / "label" / "p2.png", m)
+    (src / "list").mkdir()
+    (src / "list" / "test.txt").write_text("p1.png\np2\n\n")
+    (src / "list" / "train.txt").write_text("# train split\np3.png\n")
+    (src / "list" / "val.txt").write_text("p4.png\n")
+
+
+def test_pairs_detects_a_b_label_and_honours_split_lists(tmp_path: Path) -> None:
+    """A/B/label is detected; test.txt's p1, p2 become the map / query pairs (places 0, 1; p2 keeps its
+    own size, 20x16), train.txt's p3 and val.txt's p4 train pairs (B the train query); the summary
+    names the layout and counts the train pairs per list."""
+    make_levir(tmp_path / "src")
+    bench, summary = convert("pairs", tmp_path / "src", tmp_path / "out")
+    queries = sorted(bench.by_role("query"), key=lambda q: q.file_name)
+    assert [(q.file_name, q.width, q.height, q.place) for q in queries] == [
+        ("query/p1.png", 40, 30, 0),
+        ("query/p2.png", 20, 16, 1),
+    ]
+    assert [a.bbox for a in bench.annotations_of(queries[0].id)] == [(2.0, 1.0, 3.0, 2.0)]
+    assert [a.bbox for a in bench.annotations_of(queries[1].id)] == [(19.0, 15.0, 1.0, 1.0)]
+    assert bench.image(bench.reference_of(queries[1].id)).file_name == "map/p2.png"
+    tps = [
+        (bench.image(t.query_id).file_name, bench.image(t.reference_id).file_name) for t in bench.train_pairs
+    ]
+    assert tps == [("train/t1/p3.png", "train/t0/p3.png"), ("train/t1/p4.png", "train/t0/p4.png")]
+    notes = summary["notes"]
+    assert notes["train pairs from list/train.txt"] == 1 and notes["train pairs from list/val.txt"] == 1
+    assert summary["remarks"] == [
+        "layout: t0 = A/, t1 = B/, mask = label/; split lists list/train.txt, list/val.txt, list/test.txt"
+    ]
+    text = (tmp_path / "out_run" / "summary.md").read_text()
+    assert "layout: t0 = A/, t1 = B/, mask = label/" in text and "resolution: 40x30 (" in text
+
+
+def test_pairs_takes_folder_names_and_im1_im2_label(tmp_path: Path) -> None:
+    """converter.t0/t1/mask name any three folders (here before/after/cm, no lists: every pair
+    evaluated); im1/im2/label is detected as well."""
+    make_levir(tmp_path / "src")
+    shutil.rmtree(tmp_path / "src" / "list")
+    for old, new in (("A", "before"), ("B", "after"), ("label", "cm")):
+        (tmp_path / "src" / old).rename(tmp_path / "src" / new)
+    named = "converter.t0=before", "converter.t1=after", "converter.mask=cm"
+    bench, summary = convert("pairs", tmp_path / "src", tmp_path / "out", *named)
+    assert len(bench.pairs) == 4 and bench.train_pairs == []
+    assert summary["remarks"] == ["layout: t0 = before/, t1 = after/, mask = cm/"]
+    for old, new in (("before", "im1"), ("after", "im2"), ("cm", "label")):
+        (tmp_path / "src" / old).rename(tmp_path / "src" / new)
+    bench, summary = convert("pairs", tmp_path / "src", tmp_path / "out2")
+    assert len(bench.pairs) == 4 and summary["remarks"] == ["layout: t0 = im1/, t1 = im2/, mask = label/"]
+
+
+def test_pairs_missing_mask_skip_counts_and_lists(tmp_path: Path) -> None:
+    """missing_mask=skip: p1 and p3 without a label are left out (p1 listed in test.txt, p3 in
+    train.txt), counted and listed in the summary by their B image; p2 and p4 convert. Under the
+    default (error) the first missing label stops the run."""
+    make_levir(tmp_path / "src")
+    (tmp_path / "src" / "label" / "p1.png").unlink()
+    (tmp_path / "src" / "label" / "p3.png").unlink()
+    with pytest.raises(ConvertError, match=r"A/p1.png: no partner: expected .*label/p1.<ext>"):
+        convert("pairs", tmp_path / "src", tmp_path / "out")
+    bench, summary = convert("pairs", tmp_path / "src", tmp_path / "out", "converter.missing_mask=skip")
+    assert [q.file_name for q in bench.by_role("query")] == ["query/p2.png"] and len(bench.train_pairs) == 1
+    reason = "pairs without a mask (converter.missing_mask=skip)"
+    src = tmp_path / "src"
+    assert summary["left_out"] == {reason: [str(src / "B" / "p1.png"), str(src / "B" / "p3.png")]}
+    assert summary["notes"][reason] == 2
+    text = (tmp_path / "out_run" / "summary.md").read_text()
+    assert f"**Left out: {reason}** (2)" in text and f"- `{src / 'B' / 'p3.png'}`" in text
+
+
+def _rename(src: Path, old: str, new: str) -> None:
+    (src / old).rename(src / new)
+
+
+@pytest.mark.parametrize(
+    ("breakage", "overrides", "message"),
+    [
+        (
+            lambda s: _rename(s, "label", "gt"),
+            (),
+            r"src: no known pair layout: found folders \['A/', 'B/', 'gt/', 'list/'\]; "
+            r"expected t0/t1/mask, A/B/label, im1/im2/label \(or name them: converter.t0=",
+        ),
+        (lambda s: None, ("converter.t0=A",), r"name all three folders or none, got \['A', None, None\]"),
+        (
+            lambda s: shutil.copytree(s / "A", s / "im1") and shutil.copytree(s / "B", s / "im2"),
+            (),
+            r"src: two pair layouts fit \(A/B/label and im1/im2/label\); name one",
+        ),
+        (
+            lambda s: (s / "list" / "train.txt").write_text("p3.png\np9.png\n"),
+            (),
+            r"list/train.txt: line 2: 'p9.png' names no image of .*src/A/",
+        ),
+        (
+            lambda s: (s / "list" / "val.txt").write_text("p4.png\np1.png\n"),
+            (),
+            r"list/test.txt: line 1: 'p1.png' is also in list/val.txt",  # read train, val, test
+        ),
+        (
+            lambda s: (s / "list" / "val.txt").unlink(),
+            (),
+            r"A/p4.png: in no split list \(list/train.txt, list/test.txt\)",
+        ),
+        (lambda s: (s / "list" / "test.txt").unlink(), (), r"list: split lists without test.txt"),
+        (
+            lambda s: (s / "B" / "p2.png").unlink(),
+            ("converter.missing_mask=skip",),
+            r"A/p2.png: no partner: expected .*B/p2.<ext>",
+        ),
+        (
+            lambda s: (s / "A" / "p3.png").unlink() or (s / "B" / "p3.png").unlink(),
+            ("converter.missing_mask=skip",),
+            r"label/p3.png: no partner: expected .*A/p3.<ext> and .*B/p3.<ext>",
+        ),
+        (
+            lambda s: _img(s / "B" / "p2.png", 16, 21),
+            (),
+            r"B/p2.png: size mismatch: 21x16, its reference .*A/p2.png is 20x16",
+        ),
+    ],
+    ids=["no layout", "some names", "two layouts", "list names a missing file", "listed twice",
+         "unlisted", "no test list", "partner missing", "mask without images", "sizes in a pair"],
+)  # fmt: skip
+def test_pairs_bad_a_b_label(tmp_path: Path, breakage, overrides: tuple[str, ...], message: str) -> None:
+    make_levir(tmp_path / "src")
+    breakage(tmp_path / "src")
+    with pytest.raises(ConvertError, match=message):
+        convert("pairs", tmp_path / "src", tmp_path / "out", *overrides)
+    assert not (tmp_path / "out").exists() and not list(tmp_path.glob("out.tmp-*"))
+
+
 def test_a_jpeg_mask_under_nonzero_warns_in_one_line(
     tmp_path: Path, caplog: pytest.LogCaptureFixture
 ) -> None:

@@ -20,6 +20,7 @@ import pytest
 import torch
 from conftest import add_train_pairs, write_small_benchmark
 from helpers import run_cli
+from test_convert import make_levir
 
 #: small models on the tiny preset: the cache the cache cases damage is built in seconds
 SMALL = [
@@ -180,6 +181,17 @@ def _src(world: dict, case_dir: Path) -> dict:
     return {"src": case_dir / "src"}
 
 
+def _levir(edit: Callable[[Path], object]) -> Callable[[dict, Path], dict]:
+    """An A/B/label folder with split lists (test_convert.make_levir), edited."""
+
+    def setup(world: dict, case_dir: Path) -> dict:
+        make_levir(case_dir / "src")
+        edit(case_dir / "src")
+        return {"src": case_dir / "src"}
+
+    return setup
+
+
 def _reuse_without(world: dict, case_dir: Path) -> dict:
     """An earlier leaderboard run whose metrics.json has the rows of no card."""
     for setting in ("simultaneous", "gt_viewpoint"):
@@ -337,7 +349,15 @@ CASES = [
          setup=_cached(_flip("synthetic/tiny-*/annotations.json", 1)), needs_cache=True),
     # ---------------------------------------------------------------- issue 23: built components (_target_)
     Case("converter bad value", ["convert", "pairs", "{src}", "{root}/out", "converter.mask_rule=bad"], "converter.mask_rule must be one of ('nonzero', 'white', 'black'), got 'bad'", setup=_src),
-    Case("converter unknown key", ["convert", "pairs", "{src}", "{root}/out", "+converter.foo=1"], "converter.foo: unknown key; PairsConverter takes mask_rule, category", setup=_src),
+    Case("converter unknown key", ["convert", "pairs", "{src}", "{root}/out", "+converter.foo=1"], "converter.foo: unknown key; PairsConverter takes mask_rule, category, t0, t1, mask, missing_mask", setup=_src),
+    Case("converter missing_mask", ["convert", "pairs", "{src}", "{root}/out", "converter.missing_mask=maybe"], "converter.missing_mask must be one of ('error', 'skip'), got 'maybe'", setup=_src),
+    # ---------------------------------------------------------------- issue 25: layouts people have
+    Case("pairs no known layout", ["convert", "pairs", "{src}", "{root}/out"], "{src}: no known pair layout: found folders ['A/', 'B/', 'gt/', 'list/']; expected t0/t1/mask, A/B/label, im1/im2/label",
+         setup=_levir(lambda s: (s / "label").rename(s / "gt"))),
+    Case("pairs list names a missing file", ["convert", "pairs", "{src}", "{root}/out"], "{src}/list/train.txt: line 2: 'p3.png' names no image of {src}/A/",
+         setup=_levir(lambda s: [(s / d / "p3.png").unlink() for d in ("A", "B", "label")])),
+    Case("pairs missing partner image", ["convert", "pairs", "{src}", "{root}/out", "converter.missing_mask=skip"], "{src}/A/p2.png: no partner: expected {src}/B/p2.<ext>",
+         setup=_levir(lambda s: (s / "B" / "p2.png").unlink())),
     Case("pcd fold", ["convert", "pcd", "{src}", "{root}/out", "converter.fold=9"], "converter.fold must be 0..4 or null, got 9", setup=_src),
     Case("index unknown key", ["eval", "index=exact", "+index.foo=1"], "index.foo: unknown key; ExactIndex takes chunk_entries"),
     Case("index bad value", ["eval", "index=faiss_ivf", "index.kind=nope"], "index.kind: unknown faiss index kind 'nope'"),

@@ -87,11 +87,17 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     notes = dict(builder.notes)
     text = report_text(bench, f"converted from {fmt} `{src}`")
     text += "\n" + notes_table(notes).to_markdown() + "\n"
+    text += "".join(f"\n{line}\n" for line in builder.remarks)
+    for reason, files in builder.left_out.items():
+        text += f"\n**Left out: {reason}** ({len(files)})\n\n" + "".join(f"- `{f}`\n" for f in files)
     print(text)
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "summary.md").write_text(text, encoding="utf-8")
-    summary = {"benchmark": str(dst), "format": fmt, "notes": notes, "info": bench.info}
+    summary = {
+        "benchmark": str(dst), "format": fmt, "notes": notes, "info": bench.info,
+        "remarks": builder.remarks, "left_out": builder.left_out,
+    }  # fmt: skip
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
     small = " eval.db_size=all" if len(bench.by_role("map")) < 100 else ""  # fewer than N = 100 map images
     print(f"benchmark: {dst}\nnext: python -m lcdicd_zoo eval data=folder data.root={dst}{small}")

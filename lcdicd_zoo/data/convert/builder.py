@@ -44,7 +44,9 @@ class BenchmarkBuilder:
       ``segmentation=rle`` its mask is kept as a COCO compressed RLE.
     - Train pairs (format 1.3, :meth:`add_train_pair`): two aligned train images and the change map
       of the pair, annotated by the same component rule (their counts noted apart, ``train pairs: ...``).
-    - ``notes`` counts what the conversion met (pairs, dropped components, ...) for the summary.
+    - ``notes`` counts what the conversion met (pairs, dropped components, ...) for the summary;
+      ``left_out`` lists, by reason, the source files a converter chose to leave out (:meth:`leave_out`,
+      counted in ``notes`` too); ``remarks`` are lines for the summary (a detected layout).
     """
 
     def __init__(
@@ -77,6 +79,8 @@ class BenchmarkBuilder:
         self.categories: dict[str, int] = {}
         self.notes: Counter[str] = Counter()
         self.info: dict[str, Any] = {}  # keys a converter adds to info (e.g. changes_annotated)
+        self.remarks: list[str] = []  # lines for the summary (e.g. the layout a converter detected)
+        self.left_out: dict[str, list[str]] = {}  # reason -> the source files left out for it
         self._names: set[str] = set()
         self._sources: dict[int, Path] = {}
 
@@ -128,6 +132,12 @@ class BenchmarkBuilder:
             )
         self.pairs.append(Pair(query.id, reference.id))
         self.notes["pairs"] += 1
+
+    def leave_out(self, reason: str, src: Path) -> None:
+        """Record that ``src`` (one item of the dataset) is not converted, for ``reason``: counted in
+        ``notes`` under the reason and listed in ``left_out``, so the summary shows it."""
+        self.left_out.setdefault(reason, []).append(str(src))
+        self.notes[reason] += 1
 
     # ----------------------------------------------------------------------------------------- changes
 
