@@ -13,6 +13,10 @@ class ConfigError(UserError, ValueError):
     """A configuration value that cannot be used."""
 
 
+class DataError(UserError, ValueError):
+    """A valid benchmark that lacks what a component learns from (no train images, no train pairs)."""
+
+
 class CacheError(UserError):
     """A cache entry that cannot be used as it is (damaged, and ``cache_on_mismatch=refuse``)."""
 

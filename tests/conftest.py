@@ -173,3 +173,49 @@ def tiny_benchmark(tmp_path_factory: pytest.TempPathFactory):
 
     gen = OmegaConf.to_container(compose("eval", ["data=synthetic_tiny"]).data.generator, resolve=True)
     return generate_benchmark(SyntheticConfig.from_dict(gen), tmp_path_factory.mktemp("tiny"))
+
+
+def write_real_pairs(src: Path, train_pairs: bool = True, seed: int = 0) -> None:
+    """The issue-25 fixture: change pairs as a public dataset ships them (LEVIR-CD / WHU-CD as BIT-CD
+    and open-cd lay them out): ``A/``, ``B/``, ``label/`` and ``list/{train,val,test}.txt``, no object
+    boxes, no place seen twice. Each pair is its own scene (smooth random colours at 48x64, one test
+    pair at 40x56: sizes differ across pairs); B is A with a brighter cast (another day) and one
+    changed rectangle (a new colour), the label white there. Test pairs t0..t5 (list/test.txt); with
+    ``train_pairs`` also train pairs r0..r3 (list/train.txt) and r4 (list/val.txt)."""
+    rng = np.random.default_rng(seed)
+    names = [f"t{i}" for i in range(6)] + ([f"r{i}" for i in range(5)] if train_pairs else [])
+    for d in ("A", "B", "label", "list"):
+        (src / d).mkdir(parents=True, exist_ok=True)
+    for k, name in enumerate(names):
+        h, w = (40, 56) if name == "t5" else (48, 64)
+        coarse = rng.integers(0, 256, (h // 8, w // 8, 3)).astype(np.float32)
+        a = np.kron(coarse, np.ones((8, 8, 1), np.float32))  # blocks: a scene, not noise
+        a = np.clip(a + rng.normal(0, 6, a.shape), 0, 255)
+        b = np.clip(a * 1.1 + 8, 0, 255)
+        y, x = 4 + (k * 7) % (h - 20), 6 + (k * 11) % (w - 24)
+        b[y : y + 12, x : x + 16] = rng.integers(0, 256, 3)
+        label = np.zeros((h, w), np.uint8)
+        label[y : y + 12, x : x + 16] = 255
+        write_image(src / "A" / f"{name}.png", a.astype(np.uint8))
+        write_image(src / "B" / f"{name}.png", b.astype(np.uint8))
+        write_image(src / "label" / f"{name}.png", np.repeat(label[..., None], 3, axis=2))
+    split = {"test": names[:6], "train": names[6:10], "val": names[10:]}
+    for s, members in split.items():
+        (src / "list" / f"{s}.txt").write_text("".join(f"{n}.png\n" for n in members))
+
+
+@pytest.fixture(scope="session")
+def real_pairs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """:func:`write_real_pairs` converted by ``convert pairs`` (A/B/label detected): a format-v1
+    folder of 6 map / query pairs and 5 train pairs, whose train images have no place and no boxes."""
+    from helpers import compose
+
+    from lcdicd_zoo.commands.convert import run as run_convert
+
+    root = tmp_path_factory.mktemp("real_pairs")
+    write_real_pairs(root / "src")
+    src, dst = root / "src", root / "bench"
+    cfg = compose("convert", ["converter=pairs", f"convert.src={src}", f"convert.dst={dst}",
+                              f"output_dir={root / 'run'}"])  # fmt: skip
+    run_convert(cfg)
+    return dst

@@ -202,3 +202,98 @@ def test_two_cards_can_run_one_method_in_two_configurations(tmp_path: Path) -> N
     (root / "random_twice" / "metafile.yml").write_text(yaml.safe_dump(meta))
     with pytest.raises(UserError, match=r"random_twice/metafile.yml: Models\[0\].Name must be"):
         load_cards(root)
+
+
+#: small budgets for every learned part: the leaderboard tests are about rows, not accuracy
+SMALL_BUDGETS = [
+    "eval.db_size=all", "eval.progress=false", "eval.n_overlays=0", "trainer.enable_progress_bar=false",
+    "generic_ae.max_epochs=1", "generic_ae.module.net.channels=[8,8]",
+    "generic_ae.module.net.input_size=[32,32]", "ae_baseline.k=2", "ae_baseline.budget.kind=epochs",
+    "ae_baseline.budget.epochs=1", "ae_baseline.init=scratch", "ae_baseline.kmeans.n_init=1",
+    "ae_baseline.module.net.channels=[8,8]", "ae_baseline.module.net.input_size=[32,32]",
+    "proposal_net.max_epochs=1", "place_net.max_epochs=1",
+    "leaderboard.write_index=false", "leaderboard.write_cards=false",
+]  # fmt: skip
+
+
+def _leaderboard(args: list[str], tmp_path: Path, out: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "lcdicd_zoo", "leaderboard", *args, *SMALL_BUDGETS, f"hydra.run.dir={out}"],
+        cwd=tmp_path, env={**os.environ, "LCDICD_ZOO_CACHE": str(tmp_path / "cache")},
+        capture_output=True, text=True, timeout=900,
+    )  # fmt: skip
+
+
+def test_every_card_runs_on_a_converted_folder(real_pairs: Path, tmp_path: Path) -> None:
+    """The issue-25 fixture (an A/B/label folder converted: no object boxes, no train place twice,
+    one pair of another size): every card of baselines/ runs and has its row, none refused; the
+    learned parts learn from the train pairs (proposal_net their change boxes, place_net their two
+    images as one place)."""
+    out = tmp_path / "out"
+    r = _leaderboard([f"leaderboard.root={ROOT / 'baselines'}", "leaderboard.settings=[simultaneous]",
+                      "data=folder", f"data.root={real_pairs}"], tmp_path, out)  # fmt: skip
+    assert r.returncode == 0, r.stderr[-3000:]
+    run = json.loads((out / "simultaneous" / "metrics.json").read_text())
+    assert sorted(run["methods"]) == sorted(c.name for c in load_cards(ROOT / "baselines"))
+    assert "refused" not in run
+    log = r.stdout + r.stderr
+    assert "proposal_net: learns from the train pairs' change boxes" in log
+    assert "place_net: learns from the train pairs (one place each) (10 images, 5 places)" in log
+
+
+def test_a_card_that_cannot_run_gets_a_row_saying_why(tmp_path: Path) -> None:
+    """The fixture without train pairs (and so without train images): random runs; lcdicd_best is
+    refused before anything trains (proposal_net has no boxes to learn from), pixel_diff (its
+    retrieval's generic AE has no train image) too; each refused card's row says why in both
+    settings, the run exits 0 and metrics.json lists them under ``refused``. With only refused
+    cards, the leaderboard exits 2 naming each reason."""
+    from conftest import write_real_pairs
+    from helpers import compose
+
+    from lcdicd_zoo.commands.convert import run as run_convert
+
+    write_real_pairs(tmp_path / "src", train_pairs=False)
+    bench = tmp_path / "bench"
+    run_convert(compose("convert", ["converter=pairs", f"convert.src={tmp_path / 'src'}",
+                                    f"convert.dst={bench}", f"output_dir={tmp_path / 'c'}"]))  # fmt: skip
+    out = tmp_path / "out"
+    common = [f"leaderboard.root={ROOT / 'baselines'}", "data=folder", f"data.root={bench}"]
+    r = _leaderboard([*common, "leaderboard.cards=[random,lcdicd_best,pixel_diff]"], tmp_path, out)
+    assert r.returncode == 0, r.stderr[-3000:]
+    for setting in ("simultaneous", "gt_viewpoint"):
+        run = json.loads((out / setting / "metrics.json").read_text())
+        assert list(run["methods"]) == ["random"]
+        assert run["refused"]["lcdicd_best"].startswith(
+            f"cannot run: {bench}: no object boxes on train images"
+        )
+        assert run["refused"]["pixel_diff"] == (
+            f"cannot run: {bench}: the benchmark has no 'train' images to learn from (a converted folder has "
+            "them where its dataset has a train split: pairs' train/ or list/train.txt)"
+        )
+    text = (out / "leaderboard.md").read_text()
+    rows = [ln for ln in text.splitlines() if ln.startswith("| lcdicd_best ")]
+    assert len(rows) == 2 and all("`conf/experiment/zoo_lcdicd_best.yaml`; cannot run: " in ln for ln in rows)
+    assert "proposal_net: not trained" not in r.stdout + r.stderr  # refused before it trained
+    bad = _leaderboard([*common, "leaderboard.cards=[lcdicd_best]"], tmp_path, tmp_path / "bad")
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    (line,) = [ln for ln in bad.stderr.splitlines() if ln.startswith("error: ")]
+    assert line.startswith(f"error: no method ran on {bench}: lcdicd_best: cannot run: ")
+
+
+def test_reuse_keeps_a_refused_cards_reason() -> None:
+    """A card refused in this run is refused in the merged one (even with numbers in the previous
+    run); a card refused in the previous run and not rerun keeps that reason."""
+    import tempfile
+
+    from lcdicd_zoo.commands.leaderboard import merge_previous
+
+    with tempfile.TemporaryDirectory() as tmp:
+        prev = Path(tmp) / "metrics.json"
+        old = _run({"a": 1, "b": 2})
+        old["refused"] = {"c": "cannot run: x"}
+        prev.write_text(json.dumps(old), encoding="utf-8")
+        now = _run({})
+        now["refused"] = {"b": "cannot run: y"}
+        merged = merge_previous(now, prev, ["a", "b", "c"])
+    assert merged["methods"] == {"a": {"value": 1}}
+    assert merged["refused"] == {"b": "cannot run: y", "c": "cannot run: x"}

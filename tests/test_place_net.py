@@ -14,7 +14,7 @@ from omegaconf import OmegaConf
 
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.tensors import crop_boxes, to_tensor
-from lcdicd_zoo.models.place_net.crops import PlaceCrops, part_labels
+from lcdicd_zoo.models.place_net.crops import PlaceCrops, pair_groups, part_labels, place_groups
 from lcdicd_zoo.models.place_net.feature import PlaceNetFeature
 from lcdicd_zoo.models.place_net.torch_model import PlaceNet
 from lcdicd_zoo.models.place_net.trainable import PlaceNetTrainable
@@ -68,6 +68,54 @@ def test_crops_are_the_proposal_boxes_of_each_place(tiny_benchmark) -> None:
     jittered = PlaceCrops(tiny_benchmark, Grid5Proposals(), (32, 32), _trainable().augment)[8]["crops"]
     assert jittered.shape == (4, 3, 32, 32) and not torch.equal(jittered, item["crops"])
     assert 0 <= float(jittered.min()) and float(jittered.max()) <= 1
+
+
+def test_pair_groups_by_hand() -> None:
+    """The docstring's case: pairs (2, 1), (4, 3), (3, 5) -> groups [1, 2] and [3, 4, 5]."""
+    from types import SimpleNamespace
+
+    pairs = [SimpleNamespace(query_id=q, reference_id=r) for q, r in ((2, 1), (4, 3), (3, 5))]
+    assert pair_groups(SimpleNamespace(train_pairs=pairs)) == [[1, 2], [3, 4, 5]]
+
+
+def test_the_places_come_from_the_train_images_where_they_repeat(tiny_benchmark) -> None:
+    """The tiny preset's train images have places that repeat (3 places x 4 sessions): those are used,
+    not its train pairs (so nothing changes for the synthetic benchmarks)."""
+    records, place, source = place_groups(tiny_benchmark)
+    assert source == "places" and len(records) == 12
+    assert all(place[r.id] == r.place for r in records)
+
+
+def test_crops_of_a_converted_folder_come_from_its_train_pairs(real_pairs: Path) -> None:
+    """The issue-25 fixture: its train images have no place, its 5 train pairs are disjoint, so each
+    pair is one place of two images (its t0 and t1): 5 places x 6 grid5 boxes, each item two crops of
+    one label; the two crops of item (place 0, box 0) are the pair's full images."""
+    from lcdicd_zoo.data.format_v1 import load_benchmark
+
+    bench = load_benchmark(real_pairs)
+    assert not [r for r in bench.by_role("train") if r.place is not None] and len(bench.train_pairs) == 5
+    data = PlaceCrops(bench, Grid5Proposals(), (32, 32), augment=None)
+    assert data.source == "train_pairs" and len(data) == 5 * 6 and len(data.images) == 10
+    first = min(bench.train_pairs, key=lambda t: min(t.query_id, t.reference_id))
+    assert sorted(data.members[0]) == [0, 1]  # the two lowest ids: the first pair's images
+    assert sorted([data.labels[i, 0].item() for i in data.members[0]]) == [0, 0]
+    item = data[0]
+    assert item["crops"].shape == (2, 3, 32, 32) and item["labels"].tolist() == [0, 0]
+    ids = sorted((first.query_id, first.reference_id))
+    full = torch.stack([to_tensor(bench.load_image(i)) for i in ids])
+    box = Grid5Proposals()(full.shape[-1], full.shape[-2])[0:1]
+    torch.testing.assert_close(item["crops"], crop_boxes(full, box, (32, 32)))
+
+
+def test_no_repeated_place_and_no_train_pair_is_refused(small_benchmark: Path) -> None:
+    """The small folder: one train image (place 9), no train pairs: refused in one line, naming what
+    it found, by check_data (before any work)."""
+    from lcdicd_zoo.data.format_v1 import load_benchmark
+    from lcdicd_zoo.errors import UserError
+
+    bench = load_benchmark(small_benchmark)
+    with pytest.raises(UserError, match=r"place_net needs .* found 1 train places, 0 train pairs"):
+        _trainable().check_data(bench)
 
 
 def test_the_network_gives_unit_vectors() -> None:

@@ -74,3 +74,33 @@ def test_a_sweep_card_is_left_to_its_sweep(tmp_path: Path) -> None:
         (tmp_path / name / "metafile.yml").write_text(yaml.safe_dump(meta))
     assert [c.name for c in load_cards(tmp_path)] == ["plain"]
     assert "table_a" not in {c.name for c in CARDS}
+
+
+def test_zoo_leaves_a_card_that_cannot_run_and_goes_on(tmp_path: Path) -> None:
+    """On a benchmark without train images (the small hand-made folder has one, so here: the
+    converted issue-25 fixture without train pairs), ``pixel_diff`` cannot run: one line says why,
+    its card is left as it was, ``random`` is rewritten and the command exits 0."""
+    from conftest import write_real_pairs
+
+    from lcdicd_zoo.commands.convert import run as run_convert
+
+    write_real_pairs(tmp_path / "src", train_pairs=False)
+    bench = tmp_path / "bench"
+    run_convert(compose("convert", ["converter=pairs", f"convert.src={tmp_path / 'src'}",
+                                    f"convert.dst={bench}", f"output_dir={tmp_path / 'c'}"]))  # fmt: skip
+    root = tmp_path / "baselines"
+    shutil.copytree(ROOT / "baselines", root)
+    r = subprocess.run(
+        [sys.executable, "-m", "lcdicd_zoo", "zoo", f"zoo.root={root}", "zoo.cards=[random,pixel_diff]",
+         f"zoo.overrides=['data=folder','data.root={bench}','eval.db_size=all']",
+         f"hydra.run.dir={tmp_path / 'out'}"],
+        cwd=tmp_path, env={**os.environ, "LCDICD_ZOO_CACHE": str(tmp_path / "cache")},
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr[-3000:]
+    (line,) = [ln for ln in r.stdout.splitlines() if ln.startswith("pixel_diff: not updated: ")]
+    assert "exited 2: error: " in line and "has no 'train' images to learn from" in line
+    assert (root / "pixel_diff" / "metafile.yml").read_bytes() == (
+        ROOT / "baselines" / "pixel_diff" / "metafile.yml"
+    ).read_bytes()
+    assert "random: " in r.stdout and "metafile.yml updated" in r.stdout

@@ -201,25 +201,47 @@ def build(cfg: DictConfig) -> EvalPlan:
     )
 
 
-def evaluate(plan: EvalPlan, predictor: Predictor | None = None) -> list[MethodResult] | None:
+def evaluate(
+    plan: EvalPlan, predictor: Predictor | None = None, refused: dict[str, str] | None = None
+) -> list[MethodResult] | None:
     """Every method through the engine, in table order, on the same queries and candidates; None on
-    a non-zero rank of a distributed run."""
-    results = [
-        evaluate_method(
-            name,
-            detector,
-            plan.bench,
-            plan.queries,
-            plan.candidates,
-            plan.settings,
-            plan.contexts[name],
-            progress=plan.progress,
-            spill_dir=plan.out_dir / ".loc_spill",
-            map_ids=plan.map_ids,
-            predictor=predictor,
-        )
-        for name, detector in plan.detectors.items()
-    ]
+    a non-zero rank of a distributed run.
+
+    ``refused`` (the leaderboard's): a method that cannot run on this benchmark does not stop the
+    others; its one-line reason is put there instead (a :class:`UserError`: ``cannot run: ...``; any
+    other exception: ``failed: <type>: ...``, its traceback logged). Without it, the first error stops
+    the run, as ``eval`` does."""
+    results = []
+    for name, detector in plan.detectors.items():
+        try:
+            results.append(
+                evaluate_method(
+                    name,
+                    detector,
+                    plan.bench,
+                    plan.queries,
+                    plan.candidates,
+                    plan.settings,
+                    plan.contexts[name],
+                    progress=plan.progress,
+                    spill_dir=plan.out_dir / ".loc_spill",
+                    map_ids=plan.map_ids,
+                    predictor=predictor,
+                )
+            )
+        except UserError as exc:
+            if refused is None:
+                raise
+            refused[name] = f"cannot run: {one_line(exc)}"
+            log.warning("%s: %s", name, refused[name])
+        except Exception as exc:  # noqa: BLE001 - one method's failure is that method's row
+            if refused is None:
+                raise
+            refused[name] = f"failed: {type(exc).__name__}: {one_line(exc)}"
+            log.exception("%s: %s", name, refused[name])
+    if refused is not None and not results:
+        reasons = "; ".join(f"{n}: {r}" for n, r in refused.items())
+        raise UserError(f"no method ran on {plan.bench.root}: {reasons}")
     return None if any(r is None for r in results) else results
 
 
@@ -234,9 +256,12 @@ def _group_choices() -> dict[str, str]:
     }
 
 
-def write(cfg: DictConfig, plan: EvalPlan, results: list[MethodResult]) -> dict[str, Any]:
+def write(
+    cfg: DictConfig, plan: EvalPlan, results: list[MethodResult], refused: dict[str, str] | None = None
+) -> dict[str, Any]:
     """Tables, per-object CSV, figures, LoC maps (``eval.save_loc``) and ``metrics.json``; returns the
-    metrics. Releases the results' LoC maps."""
+    metrics. Releases the results' LoC maps. ``refused``: the methods that did not run and why
+    (:func:`evaluate`), kept in ``metrics.json`` under ``refused`` and printed."""
     out_dir = plan.out_dir
     tables = result_tables(results, masks=uses_segmentation(plan.bench, plan.queries))
     has_table_b = results[0].topx is not None
@@ -268,8 +293,12 @@ def write(cfg: DictConfig, plan: EvalPlan, results: list[MethodResult]) -> dict[
         config=OmegaConf.to_container(cfg, resolve=True),
         choices=_group_choices(),
     )
+    if refused:
+        metrics["refused"] = dict(refused)
     write_metrics(metrics, out_dir / "metrics.json")
     print(report_text(tables))
+    for name, why in (refused or {}).items():
+        print(f"{name}: {why}")
     print(f"outputs: {out_dir}")
     return metrics
 

@@ -20,11 +20,14 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from lcdicd_zoo.commands.eval import run as run_eval
+from lcdicd_zoo.commands.eval import build as build_eval
+from lcdicd_zoo.commands.eval import evaluate, predictor_of
+from lcdicd_zoo.commands.eval import write as write_eval
 from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.run_metrics import write_metrics
 from lcdicd_zoo.schema import validate
+from lcdicd_zoo.tables import Table
 from lcdicd_zoo.zoo import Card, load_cards, update_card
 from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, write_index
 
@@ -68,6 +71,31 @@ def card_methods(cards: list[Card], overrides: list[str]) -> dict[str, dict[str,
     return nodes
 
 
+def eval_every_card(run_cfg: DictConfig) -> dict[str, Any]:
+    """One setting's eval of every card's method in which a card that cannot run on this benchmark
+    (a refusal, or a failure) does not stop the others: its reason is kept in the metrics under
+    ``refused`` (:func:`lcdicd_zoo.commands.eval.evaluate`); refused only when no card ran."""
+    plan = build_eval(run_cfg)
+    refused: dict[str, str] = {}
+    results = evaluate(plan, predictor_of(run_cfg), refused)
+    if results is None:  # a non-zero rank of a distributed run: rank 0 writes
+        raise ConfigError("leaderboard: runs in one process (trainer.devices=1)")
+    return write_eval(run_cfg, plan, results, refused)
+
+
+def add_refused_rows(
+    table: Table, metrics: dict[str, Any], cards: dict[str, Card], links: bool = False
+) -> Table:
+    """A row per card that did not run, after the ranked ones: ``-`` in every number column and, in
+    the last (config) column, the card's config and why it did not run."""
+    for name, why in (metrics.get("refused") or {}).items():
+        card = cards.get(name)
+        config = f"`{card.model['Config']}`; " if card is not None else ""
+        label = f"[{name}]({name}/README.md)" if links else name
+        table.rows.append([label, *["-"] * (len(table.columns) - 2), f"{config}{why}"])
+    return table
+
+
 def should_write(flag: bool | None, cfg: DictConfig, cards: list[Card]) -> bool:
     """``leaderboard.write_index`` / ``write_cards``; null = the run's data is the data the cards' own
     experiment composes."""
@@ -88,6 +116,10 @@ def write_cards(cards: list[Card], runs: list[dict[str, Any]], command: str) -> 
     its own method's (prepare + image loading + predict + protocol, summed over the settings)."""
     for card in cards:
         name = card.name  # the run's methods are keyed by card
+        why = next((r["refused"][name] for r in runs if name in (r.get("refused") or {})), None)
+        if why is not None:  # its results stay as they were: this benchmark gave it none
+            print(f"{card.name}: not updated ({why})")
+            continue
         keys = ("prepare_s", "image_load_s", "predict_s", "protocol_s")
         seconds = sum(float(r["methods"][name]["timings"].get(k, 0.0)) for r in runs for k in keys)
         update_card(card, runs, command, seconds)
@@ -112,12 +144,18 @@ def merge_previous(run: dict[str, Any], previous: Path, keep: list[str]) -> dict
     for key in SAME_BENCHMARK_KEYS:
         if old["benchmark"].get(key) != run["benchmark"].get(key):
             raise ConfigError(f"leaderboard.reuse: {previous}: its benchmark {key} differs from this run's")
-    missing = [n for n in keep if n not in run["methods"] and n not in old["methods"]]
+    now, before = run.get("refused") or {}, old.get("refused") or {}  # cards that did not run
+    methods = {
+        n: run["methods"][n] if n in run["methods"] else old["methods"][n]
+        for n in keep
+        if n in run["methods"] or (n in old["methods"] and n not in now)
+    }
+    refused = {n: now.get(n, before.get(n)) for n in keep if n not in methods and (n in now or n in before)}
+    missing = [n for n in keep if n not in methods and n not in refused]
     if missing:
         raise ConfigError(f"leaderboard.reuse: {previous} has no results of {missing}")
-    methods = {n: run["methods"][n] if n in run["methods"] else old["methods"][n] for n in keep}
-    merged = {**run, "methods": methods}
-    reused = [n for n in keep if n not in run["methods"]]
+    merged = {**run, "methods": methods, **({"refused": refused} if refused else {})}
+    reused = [n for n in keep if n not in run["methods"] and n not in now]
     earlier = (old.get("reused") or {}).get("origin", {})  # the previous run reused rows in turn
     origin = {n: earlier.get(n, str(previous.parent)) for n in reused}
     merged["reused"] = {"from": str(previous), "methods": reused, "origin": origin}
@@ -146,14 +184,16 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             run_cfg.methods = list(nodes)
             run_cfg.eval.setting = setting
             run_cfg.output_dir = str(out / setting)
-        runs[setting] = run_eval(run_cfg)
+        runs[setting] = eval_every_card(run_cfg)
         if reuse:  # the other cards' rows from an earlier run on the same queries
             names = [c.name for c in every]
             runs[setting] = merge_previous(runs[setting], Path(reuse) / setting / "metrics.json", names)
             # this run's folder then holds every row, so a later leaderboard.reuse of it keeps them all
             write_metrics(runs[setting], out / setting / "metrics.json")
     by_name = {c.name: c for c in every}
-    tables = [leaderboard_table(runs[s], by_name, sort_by) for s in settings]
+    tables = [
+        add_refused_rows(leaderboard_table(runs[s], by_name, sort_by), runs[s], by_name) for s in settings
+    ]
     (out / "leaderboard.md").write_text("\n\n".join(t.to_markdown() for t in tables) + "\n", encoding="utf-8")
     csv = "".join(f"# {t.title}\n{t.to_csv()}" for t in tables)
     (out / "leaderboard.csv").write_text(csv, encoding="utf-8")
@@ -180,7 +220,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                 f"{rerun} measured in this run ({seconds:.0f} s), every other row from earlier runs on "
                 "the same queries (each setting's metrics.json names the run of each row under `reused`)."
             )
-        linked = [leaderboard_table(runs[s], by_name, sort_by, links=True) for s in settings]
+        linked = [
+            add_refused_rows(leaderboard_table(runs[s], by_name, sort_by, links=True), runs[s], by_name, True)
+            for s in settings
+        ]
         print(f"index: {write_index(root, linked, 'leaderboard.png', footer)}")
     if should_write(cfg.leaderboard.write_cards, cfg, cards):
         write_cards(cards, [runs[s] for s in settings], leaderboard_command(run_overrides()))

@@ -24,6 +24,7 @@ from torchvision import tv_tensors
 
 from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord
 from lcdicd_zoo.data.tensors import to_tensor
+from lcdicd_zoo.errors import DataError
 
 
 class ImageSample(TypedDict):
@@ -135,7 +136,10 @@ class BenchmarkDataModule(L.LightningDataModule):
         self.num_workers, self.seed = num_workers, seed
         train = sorted(bench.by_role("train"), key=lambda r: r.id)
         if not train:
-            raise ValueError(f"{bench.root}: the benchmark has no 'train' images to learn from")
+            raise DataError(
+                f"{bench.root}: the benchmark has no 'train' images to learn from (a converted folder "
+                "has them where its dataset has a train split: pairs' train/ or list/train.txt)"
+            )
         self._train_all = ImageDataset(bench, train, self.image_size)
         self.train_idx, self.val_idx = split_train_val(len(train), val_fraction, seed)
 

@@ -98,8 +98,11 @@ def run_card(card: Card, overrides: list[str], out_dir: Path) -> dict[str, Any]:
         capture_output=True,
         text=True,
     )
-    if proc.returncode != 0:
-        raise UserError(f"zoo: card {card.name}: `{' '.join(cmd)}` failed:\n{proc.stderr[-4000:]}")
+    if proc.returncode != 0:  # the run's own one-line error first (exit 2), else its last line
+        lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+        said = next((ln for ln in lines if ln.startswith("error: ")), lines[-1] if lines else "")
+        log.warning("zoo: %s: its run's stderr, last 4000 characters:\n%s", card.name, proc.stderr[-4000:])
+        raise UserError(f"zoo: card {card.name}: `{' '.join(cmd)}` exited {proc.returncode}: {said}")
     return json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))
 
 

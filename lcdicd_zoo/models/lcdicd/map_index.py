@@ -182,6 +182,10 @@ def prepare_map_index(
     """Prepare ``proposal`` and ``extractor`` (find or train their weights) and load or encode the map's
     features onto the run's device: (database, whether it came from the cache). ``owner`` names the
     caller in the log."""
+    for part in (proposal, extractor):  # what a learned part trains on: refused before any part trains
+        check = getattr(part, "check_data", None)
+        if callable(check) and bench is not None:
+            check(bench)
     prepare_proposal(proposal, bench, context)
     extractor.prepare(bench, context)
     extractor.to(context.device)

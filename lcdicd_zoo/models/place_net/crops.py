@@ -1,5 +1,10 @@
 """The place feature's training data: the train role's proposal crops, labelled by (place, box).
 
+Which train images show one place (:func:`place_groups`): their ``place`` where the train images have
+places that repeat (the synthetic benchmarks: every train place in four sessions), else the train
+pairs (1.3): the two images of a train pair show one place (a converted dataset, whose train images
+have no place), pairs that share an image joined into one group. Below, "place" is such a group.
+
 Labels (:func:`part_labels`): crop ``(place, box j)`` of a train image gets the class
 ``rank(place) * n_boxes + j``, ``rank`` the place's position among the sorted distinct places; the
 session does not enter the label. So two crops are a positive pair exactly when they show the same
@@ -24,7 +29,7 @@ from typing import Any
 
 import torch
 
-from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord
 from lcdicd_zoo.data.tensors import crop_boxes, to_tensor
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.proposals import proposal_boxes
@@ -83,27 +88,74 @@ def jitter_colour(crops: torch.Tensor, aug: Augment) -> torch.Tensor:
     return x.clamp(0, 1)
 
 
+def _repeats(groups: Sequence[Sequence[object]]) -> bool:
+    """At least two places, one of them seen in two images or more: positives and negatives exist."""
+    return len(groups) >= 2 and max(len(g) for g in groups) >= 2
+
+
+def pair_groups(bench: Benchmark) -> list[list[int]]:
+    """The train images of the train pairs grouped by the pairs that join them (connected
+    components), each group's ids sorted, groups ordered by their lowest id.
+
+    By hand: pairs (2, 1), (4, 3), (3, 5) -> groups [1, 2] and [3, 4, 5] (4-3 and 3-5 share image 3).
+    """
+    parent: dict[int, int] = {}
+
+    def root(i: int) -> int:
+        while parent.setdefault(i, i) != i:
+            parent[i] = parent[parent[i]]  # path halving
+            i = parent[i]
+        return i
+
+    for tp in bench.train_pairs:
+        a, b = root(tp.query_id), root(tp.reference_id)
+        parent[max(a, b)] = min(a, b)
+    groups: dict[int, list[int]] = {}
+    for i in sorted(parent):
+        groups.setdefault(root(i), []).append(i)
+    return [groups[k] for k in sorted(groups)]
+
+
+def place_groups(bench: Benchmark) -> tuple[list[ImageRecord], dict[int, int], str]:
+    """The train images place_net learns from (sorted by id), the place of each (image id -> an int)
+    and its source: ``places`` (the train images' own, where they repeat) or ``train_pairs`` (the
+    group number of :func:`pair_groups`). Refused (before any work): neither gives two places, one of
+    them in two images."""
+    records = sorted((r for r in bench.by_role("train") if r.place is not None), key=lambda r: r.id)
+    by_place: dict[int, list[ImageRecord]] = {}
+    for r in records:
+        by_place.setdefault(int(r.place), []).append(r)  # type: ignore[arg-type]
+    if by_place and _repeats(list(by_place.values())):
+        return records, {r.id: int(r.place) for r in records}, "places"  # type: ignore[arg-type]
+    groups = pair_groups(bench)
+    if groups and _repeats(groups):
+        place = {i: g for g, ids in enumerate(groups) for i in ids}
+        return [bench.image(i) for i in sorted(place)], place, "train_pairs"
+    raise UserError(
+        f"{bench.root}: place_net needs train images of at least two places, one of them in two "
+        f"sessions or more (train images with a place), or train pairs (1.3: the two images of a pair "
+        f"show one place) of two pairs or more; found {len(by_place)} train places, "
+        f"{len(bench.train_pairs)} train pairs (or give a trained one: place_net.checkpoint=)"
+    )
+
+
 class PlaceCrops(torch.utils.data.Dataset):
     """Item ``c``: ``{"crops": (k, 3, h, w), "labels": (k,) = c}``, the ``k`` images of class ``c``'s
-    place cut at its box (augmented when ``augment`` is given). Images are decoded once."""
+    place cut at its box (augmented when ``augment`` is given). Images are decoded once; ``source``
+    says where the places came from (:func:`place_groups`)."""
 
     def __init__(
         self, bench: Benchmark, proposal: Any, size: Sequence[int], augment: Augment | None = None
     ) -> None:
-        records = sorted((r for r in bench.by_role("train") if r.place is not None), key=lambda r: r.id)
-        places = sorted({r.place for r in records})
-        by_place = {p: [r for r in records if r.place == p] for p in places}
-        if len(places) < 2 or max(len(v) for v in by_place.values()) < 2:
-            raise UserError(
-                f"{bench.root}: place_net needs train images of at least two places, one of them in two "
-                "sessions or more (train images with a place)"
-            )
+        records, place, self.source = place_groups(bench)
+        places = sorted(set(place.values()))
+        by_place = {p: [r for r in records if place[r.id] == p] for p in places}
         self.size, self.augment = (int(size[0]), int(size[1])), augment
         self.images = [to_tensor(bench.load_image(r.id)) for r in records]  # decoded once, as eval's crops
         index = {r.id: i for i, r in enumerate(records)}
         boxes = {p: proposal_boxes(proposal, self.images[index[v[0].id]]) for p, v in by_place.items()}
         self.n_boxes = min(len(b) for b in boxes.values())  # an image-reading method: the common prefix
-        self.labels = part_labels([r.place for r in records], self.n_boxes)
+        self.labels = part_labels([place[r.id] for r in records], self.n_boxes)
         self.members = [[index[r.id] for r in by_place[p]] for p in places]  # per place rank: its images
         # boxes as fractions of the first image's sides: another session's image may have another size
         self.boxes = []

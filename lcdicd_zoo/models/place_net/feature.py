@@ -28,6 +28,12 @@ class PlaceNetFeature(FeatureExtractor):
         self.net = None
         self.weights_digest: str | None = None
 
+    def check_data(self, bench: Benchmark) -> None:
+        """What training would need (train images of repeated places, or train pairs): refused before
+        any component of the run trains (a given ``checkpoint`` needs nothing)."""
+        if not self.model.checkpoint:
+            self.model.check_data(bench)
+
     def prepare(self, bench: Benchmark, context: RunContext) -> None:
         folder = find_or_fit(self.model, bench, context)
         self.net = self.model.load(folder).to(context.device)

@@ -17,7 +17,7 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
-from lcdicd_zoo.models.place_net.crops import Augment, PlaceCrops, collate_classes
+from lcdicd_zoo.models.place_net.crops import Augment, PlaceCrops, collate_classes, place_groups
 from lcdicd_zoo.models.place_net.lightning_model import PlaceNetModule
 from lcdicd_zoo.models.place_net.torch_model import PlaceNet
 from lcdicd_zoo.proposals import prepare_proposal
@@ -68,6 +68,11 @@ class PlaceNetTrainable:
             "batch_classes": self.batch_classes,
         }
 
+    def check_data(self, bench: Benchmark) -> None:
+        """Refuse, before any work, a benchmark whose train images give no positives
+        (:func:`~lcdicd_zoo.models.place_net.crops.place_groups`)."""
+        place_groups(bench)
+
     def fit(
         self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
     ) -> dict[str, Any] | None:
@@ -75,6 +80,10 @@ class PlaceNetTrainable:
         proposal = instantiate(self.proposal)
         prepare_proposal(proposal, bench, context)  # detector: its network loaded or trained first
         data = PlaceCrops(bench, proposal, self.input_size, self.augment)
+        what = "the train images' places" if data.source == "places" else "the train pairs (one place each)"
+        log.info(
+            "%s: learns from %s (%d images, %d places)", self.name, what, len(data.images), len(data.members)
+        )
         loader = DataLoader(
             data,
             batch_size=self.batch_classes,
@@ -96,6 +105,7 @@ class PlaceNetTrainable:
             "feature_dim": module.net.dim,
             "train_images": len(data.images),
             "classes": len(data),
+            "place_source": data.source,
             "fit_seconds": seconds,
             "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
         }

@@ -36,7 +36,7 @@ from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.features.base import file_digest
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict, torchvision_weights
 from lcdicd_zoo.models.proposal_net.torch_model import ObjectnessNet, decode
-from lcdicd_zoo.models.proposal_net.trainable import WEIGHTS, ProposalNetTrainable
+from lcdicd_zoo.models.proposal_net.trainable import WEIGHTS, ProposalNetTrainable, box_source
 from lcdicd_zoo.proposals.base import as_boxes, grid5_rows
 from lcdicd_zoo.training import find_or_fit
 
@@ -81,6 +81,12 @@ class DetectorProposals:
             raise ConfigError("proposal.model: expected the proposal_net model config (${proposal_net})")
 
     # ------------------------------------------------------------------------------------ the network
+
+    def check_data(self, bench: Benchmark) -> None:
+        """Training proposal_net needs object boxes or train pairs (:func:`box_source`): refused before
+        any component of the run trains; given weights need nothing."""
+        if self.architecture == OWN and self.weights is None and not self.model.checkpoint:
+            box_source(bench)
 
     def prepare(self, bench: Benchmark | None, context: RunContext) -> None:
         """Load the network (find or train proposal_net with ``weights=null``) once."""
