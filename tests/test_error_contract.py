@@ -165,6 +165,13 @@ def _given_damaged(world: dict, case_dir: Path) -> dict:
     return {"given": given}
 
 
+def _given_entry(world: dict, case_dir: Path) -> dict:
+    """A copy of the world's generic_ae entry: an exported folder trained at 32x32."""
+    given = case_dir / "given"
+    shutil.copytree(_one(world["cache"], "models/generic_ae/*/manifest.json").parent, given)
+    return {"given": given}
+
+
 REFUSE = [*SMALL, "cache_on_mismatch=refuse", "eval.train_missing=false"]
 FOLDER = ["benchmark", "data=folder", "data.root={bench}"]
 #: export takes the data, trainer and generic_ae keys of SMALL (it has no eval.*)
@@ -411,6 +418,12 @@ CASES = [
     Case("built during the run", ["predict", "query={file}", "map={root}", "method=random", "method._target_=mypkg.nope.Detector"], "method: cannot be built: ImportError: Error loading 'mypkg.nope.Detector'"),
     Case("export train_missing names its key", ["export", *EXPORT_SMALL, "model=generic_ae", "out={root}/o", "export.train_missing=false", "generic_ae.max_epochs=2"], "or allow export.train_missing=true",
          setup=_cached(lambda c: None), needs_cache=True),
+    # ---------------------------------------------------------------- issue 25: transfer sources
+    Case("transfer source missing", ["eval", "methods=[lcdicd]", "generic_ae.checkpoint=synthetic/nope"], "generic_ae.checkpoint: no exported model folder, benchmark folder or cached benchmark of that name"),
+    Case("transfer source without its model", ["eval", *SMALL, "methods=[lcdicd]", "generic_ae.checkpoint=synthetic/tiny", "generic_ae.max_epochs=2"], "generic_ae.checkpoint=synthetic/tiny: no generic_ae trained on {cache}/synthetic/tiny-{key} with this run's generic_ae.*, seed and trainer",
+         setup=_cached(lambda c: None), needs_cache=True),
+    Case("transfer another input size", ["eval", *SMALL, "methods=[lcdicd]", "generic_ae.checkpoint={given}", "generic_ae.module.net.input_size=[48,48]"], "{given}: network does not match generic_ae.module.net in the config (trained at input_size [32, 32], dim",
+         setup=lambda w, d: {**_cached(lambda c: None)(w, d), **_given_entry(w, d)}, needs_cache=True),
     Case("given checkpoint damaged", ["eval", *SMALL, "methods=[lcdicd]", "generic_ae.checkpoint={given}"], "generic_ae.checkpoint={given}: damaged (model.pt: content differs from the manifest (sha256))",
          setup=lambda w, d: {**_cached(lambda c: None)(w, d), **_given_damaged(w, d)}, needs_cache=True),
 ]  # fmt: skip

@@ -181,7 +181,7 @@ def test_missing_model_names_the_train_command_and_checkpoints_are_checked(
     ):
         find_or_fit(small_model(), tiny_benchmark, ctx)
     given = small_model(f"generic_ae.checkpoint={tmp_path / 'nowhere'}")
-    with pytest.raises(UserError, match=r"generic_ae.checkpoint=.*nowhere: no manifest.json there"):
+    with pytest.raises(UserError, match=r"generic_ae.checkpoint=.*nowhere: no folder .*nowhere \(an"):
         find_or_fit(given, tiny_benchmark, ctx)
 
 
@@ -205,3 +205,32 @@ def test_bad_trainer_keys_fail_before_any_work(tmp_path: Path) -> None:
         )  # fmt: skip
         assert r.returncode == 2 and "set generic_ae.max_epochs / ae_baseline.budget" in r.stderr, r.stderr
         assert "Traceback" not in r.stderr and not (tmp_path / "cache").exists()
+
+
+def test_transfer_takes_the_entry_trained_on_another_benchmark(
+    tiny_benchmark, real_pairs: Path, tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """``generic_ae.checkpoint=<benchmark>`` on the converted fixture takes the entry trained on the
+    tiny synthetic benchmark with the same config, seed and trainer (no training on the fixture):
+    named by its folder, and by the cache's name ``synthetic/<folder name>`` (or a unique prefix) of
+    a copy of it placed in the cache. Logged; the folder returned is that entry's."""
+    import shutil
+
+    from lcdicd_zoo.data.format_v1 import load_benchmark
+
+    ctx = replace(context(tmp_path), train_missing=False)
+    trained = fit_and_publish(small_model(), tiny_benchmark, ctx, tmp_path / "run")
+    by_folder = small_model(f"generic_ae.checkpoint={tiny_benchmark.root}")
+    with caplog.at_level("INFO", logger="lcdicd_zoo.training.cached_fit"):
+        assert find_or_fit(by_folder, load_benchmark(real_pairs), ctx) == trained
+    assert f"generic_ae: transfer: the generic_ae trained on {tiny_benchmark.root} ({trained})" in caplog.text
+    cached = Path(ctx.cache_dir) / "synthetic" / "tiny-0123abcd"
+    shutil.copytree(tiny_benchmark.root, cached)  # the same content: the same entry
+    for name in ("synthetic/tiny-0123abcd", "synthetic/tiny-01"):
+        assert (
+            find_or_fit(small_model(f"generic_ae.checkpoint={name}"), load_benchmark(real_pairs), ctx)
+            == trained
+        )
+    other = small_model(f"generic_ae.checkpoint={tiny_benchmark.root}", "generic_ae.max_epochs=2")
+    with pytest.raises(UserError, match=r"no generic_ae trained on .* with this run's generic_ae\.\*, seed"):
+        find_or_fit(other, load_benchmark(real_pairs), ctx)

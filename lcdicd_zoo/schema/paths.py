@@ -53,13 +53,25 @@ def _benchmark_folder(value: str) -> str | None:
 
 
 def _exported_model(value: str | None) -> str | None:
+    """An exported folder, or a benchmark to transfer from (a folder, or a cached benchmark's name
+    under the default cache: ``training.cached_fit.named_benchmark_folder``)."""
     if value is None:
         return None
     path = Path(value).expanduser()
-    if not path.is_dir():
-        return f"no folder {path} (a folder exported by `train`, holding manifest.json)"
-    if not (path / "manifest.json").is_file():
-        return f"{path} holds no manifest.json (not an exported model)"
+    if (path / "manifest.json").is_file() or (path / "annotations.json").is_file():
+        return None
+    if path.is_dir():
+        return (
+            f"{path} holds no manifest.json (not an exported model) and no annotations.json (not a benchmark)"
+        )
+    from lcdicd_zoo.errors import UserError
+    from lcdicd_zoo.training.cache import cache_root
+    from lcdicd_zoo.training.cached_fit import named_benchmark_folder
+
+    try:
+        named_benchmark_folder(value, "", cache_root(None))
+    except UserError as exc:
+        return str(exc).split(": ", 1)[1]
     return None
 
 

@@ -118,12 +118,75 @@ def fit_and_publish(model: Trainable, bench: Benchmark, context: RunContext, run
     return folder
 
 
+def given_folder(model: Trainable, context: RunContext) -> Path:
+    """``<model>.checkpoint``: an exported folder (its manifest verified), or another benchmark whose
+    cache entry of this model, config, seed and Trainer is taken (transfer; logged): a benchmark
+    folder (``annotations.json``: a converted one, a synthetic one in the cache) or the cache's name
+    of a benchmark, ``synthetic/<preset>-<hash>`` (a unique prefix of it will do). Refused: a name
+    that is none of these, an ambiguous prefix, a benchmark with no such entry (train it there first)."""
+    value, key = str(model.checkpoint), f"{model.name}.checkpoint"
+    path = Path(value).expanduser()
+    if path.is_dir() and not (path / "annotations.json").is_file():
+        check_given(path, key)
+        return path
+    source = _named_benchmark(value, key, context)
+    entry = cache_entry(model, source, context)
+    verdict = verify_entry(entry.folder, {"key": entry.payload})
+    if not verdict.ok:
+        raise UserError(
+            f"{key}={value}: no {model.name} trained on {source.root} with this run's {model.name}.*, seed "
+            f"and trainer ({entry.folder}: {verdict.reason}); train it there first with the same settings"
+        )
+    log.info("%s: transfer: the %s trained on %s (%s)", model.name, model.name, source.root, entry.folder)
+    return entry.folder
+
+
+def named_benchmark_folder(value: str, key: str, cache: Path) -> Path:
+    """The folder of the benchmark ``value`` names: a folder with ``annotations.json``, else a cached
+    benchmark ``<kind>/<name>`` under ``cache``, exactly or by a unique prefix of its folder name."""
+    path = Path(value).expanduser()
+    if path.is_dir():
+        if not (path / "annotations.json").is_file():
+            raise UserError(
+                f"{key}={value}: neither an exported model (manifest.json) nor a benchmark folder"
+            )
+        return path
+    if path.is_absolute() or value.startswith((".", "~")):
+        raise UserError(
+            f"{key}={value}: no folder {path} (an exported model, a benchmark folder, or a cached "
+            "benchmark's name <kind>/<name>)"
+        )
+    parent, _, stem = value.rstrip("/").rpartition("/")
+    found: list[Path] = []
+    if parent and stem and (cache / parent).is_dir():
+        found = sorted(p for p in (cache / parent).glob(f"{stem}*") if (p / "annotations.json").is_file())
+    exact = [p for p in found if p.name == stem]
+    if exact or len(found) == 1:
+        return (exact or found)[0]
+    if found:
+        names = [f"{parent}/{p.name}" for p in found]
+        raise UserError(f"{key}={value}: names {len(found)} cached benchmarks {names}; give more of the name")
+    cached = sorted(
+        f"{p.parent.name}/{p.name}" for p in cache.glob("*/*") if (p / "annotations.json").is_file()
+    )
+    raise UserError(
+        f"{key}={value}: no exported model folder, benchmark folder or cached benchmark of that name "
+        f"(cached benchmarks in {cache}: {cached})"
+    )
+
+
+def _named_benchmark(value: str, key: str, context: RunContext) -> Benchmark:
+    from lcdicd_zoo.data.format_v1 import load_benchmark
+
+    return load_benchmark(
+        named_benchmark_folder(value, key, cache_root(context.cache_dir)), check_images=False
+    )
+
+
 def find_or_fit(model: Trainable, bench: Benchmark, context: RunContext) -> Path:
     """The folder of ``model`` trained on ``bench``: its ``checkpoint``, the cache, or trained now."""
     if model.checkpoint:
-        folder = Path(model.checkpoint).expanduser()
-        check_given(folder, f"{model.name}.checkpoint")
-        return _record_fit(context, model.name, folder)
+        return _record_fit(context, model.name, given_folder(model, context))
     entry = cache_entry(model, bench, context)
 
     def may_build(damaged: str | None) -> None:

@@ -39,7 +39,11 @@ class PlaceNetFeature(FeatureExtractor):
         self.net = self.model.load(folder).to(context.device)
         self.weights_digest = file_digest(self.model.weights_file(folder))
         if self.net.input_size != self.input_size or self.net.dim != self.dim:
-            raise UserError(f"{folder}: network does not match {self.model.name}.module.net in the config")
+            raise UserError(
+                f"{folder}: network does not match {self.model.name}.module.net in the config (trained "
+                f"at input_size {list(self.net.input_size)}, dim {self.net.dim}; the config: "
+                f"{list(self.input_size)}, {self.dim})"
+            )
 
     def fingerprint(self) -> dict[str, Any]:
         if self.weights_digest is None:
