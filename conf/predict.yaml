@@ -2,13 +2,16 @@
 #   python -m lcdicd_zoo predict query=/photos/today.jpg map=/photos/last_year/
 #   python -m lcdicd_zoo predict method=ae_baseline query=/photos/today/ map=/data/my_bench
 #   python -m lcdicd_zoo predict query=q.png map=/data/my_bench generic_ae.checkpoint=/models/generic_ae
+#   python -m lcdicd_zoo predict +experiment=zoo_lcdicd_best query=q.png map=/data/my_bench   # any zoo card's method and config
 defaults:
+  - data: null               # set only by a zoo card's experiment (+experiment=zoo_<card>); predict's map is map=
   - common                   # seed, cache_dir, output_dir, hydra run / sweep folders
   - trainer: default         # Lightning Trainer for models that must be trained first
   - model@generic_ae: generic_ae     # generic_ae.*, as in eval and train (same cache entries)
   - model@ae_baseline: ae_baseline   # ae_baseline.*
   - model@bow_vocab: bow_vocab       # bow_vocab.* (feature=bow's vocabulary)
   - model@proposal_net: proposal_net # proposal_net.* (proposal=detector's network)
+  - model@place_net: place_net       # place_net.* (feature=place_net's network)
   - model@fc_siam_diff: fc_siam_diff # fc_siam_diff.* (method=fc_siam_diff's network; on your own map: fc_siam_diff.checkpoint=<exported folder>)
   - model@fc_siam_conc: fc_siam_conc # fc_siam_conc.*
   - model@siam_resnet: siam_resnet   # siam_resnet.*
@@ -22,6 +25,7 @@ defaults:
   - method: lcdicd           # the detector: method=lcdicd | ae_baseline | random (conf/method/; not oracle: it needs annotations)
   - _self_
 
+methods: null                # set by a zoo card's experiment: its method (the first) is the one run, unless method= names another
 query: ???                   # an image file or a folder of images (png, jpg, bmp, tif, webp; grey, RGBA, 16-bit, EXIF-rotated are read)
 map: ???                     # a folder of images (the map; also what a missing model trains on) or a format-v1 benchmark folder
 

@@ -235,6 +235,22 @@ def convert_overrides(rest: Sequence[str]) -> list[str]:
     return [f"converter={fmt}", f"convert.src={quote(src)}", f"convert.dst={quote(dst)}", *args[3:]]
 
 
+def predict_overrides(rest: Sequence[str]) -> list[str]:
+    """``predict +experiment=zoo_<card> ...``: the card's method (its experiment's ``methods[0]``) as
+    ``method=<name>``, unless the command line names one (predict runs one method; eval a list)."""
+    import yaml
+
+    rest = list(rest)
+    experiments = [a.split("=", 1)[1] for a in rest if a.lstrip("+").startswith("experiment=")]
+    if not experiments or any(a.lstrip("+~").split("=")[0] == "method" for a in rest):
+        return rest
+    path = config_dir() / "experiment" / f"{experiments[-1]}.yaml"
+    if not path.is_file():
+        return rest  # Hydra names the missing option
+    methods = (yaml.safe_load(path.read_text(encoding="utf-8")) or {}).get("methods") or []
+    return [*rest, f"method={methods[0]}"] if methods else rest
+
+
 def run_command(name: str, overrides: Sequence[str]) -> None:
     command = COMMANDS[name]
     before = os.environ.get(COMMAND_ENV)
@@ -280,6 +296,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             rest = [f"list.group={rest[0]}", *rest[1:]]  # `list feature` reads as `list list.group=feature`
         elif name == "convert":
             rest = convert_overrides(rest)
+        elif name == "predict":
+            rest = predict_overrides(rest)
     elif os.environ.get(COMMAND_ENV) in COMMANDS and (
         not args or not args[0].startswith("-") and "=" in args[0]
     ):

@@ -101,3 +101,41 @@ def test_unreadable_queries_are_refused(tmp_path: Path, setup, error, message: s
 def test_oracle_is_refused(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="reads the ground truth"):
         predict(tmp_path, "method=oracle", f"query={tmp_path}", f"map={tmp_path}")
+
+
+def test_a_card_experiment_picks_predicts_method() -> None:
+    """``+experiment=zoo_<card>`` adds ``method=<its experiment's first method>`` (lcdicd_best runs
+    lcdicd), unless the command line names a method; other commands' overrides are not touched."""
+    from lcdicd_zoo.cli import predict_overrides
+
+    assert predict_overrides(["+experiment=zoo_lcdicd_best", "query=q"]) == [
+        "+experiment=zoo_lcdicd_best", "query=q", "method=lcdicd"]  # fmt: skip
+    assert predict_overrides(["+experiment=zoo_pixel_diff"])[-1] == "method=pixel_diff"
+    assert predict_overrides(["+experiment=zoo_pixel_diff", "method=random"]) == [
+        "+experiment=zoo_pixel_diff", "method=random"]  # fmt: skip
+    assert predict_overrides(["query=q"]) == ["query=q"]
+
+
+SMALL_PARTS = ["eval.progress=false", "trainer.enable_progress_bar=false", "generic_ae.max_epochs=1",
+               "generic_ae.module.net.channels=[8,8]", "generic_ae.module.net.input_size=[32,32]",
+               "proposal_net.max_epochs=1", "place_net.max_epochs=1"]  # fmt: skip
+
+
+@pytest.mark.parametrize("card", ["pixel_diff", "lcdicd_best"])
+def test_predict_runs_a_zoo_card(card: str, real_pairs: Path, tmp_path: Path, monkeypatch) -> None:
+    """``predict +experiment=zoo_<card>`` on the converted issue-25 fixture (its benchmark as map):
+    the card's method and config (lcdicd_best: proposal=detector and feature=place_net, both trained
+    on the fixture's train pairs), one query, its changes.json naming the method."""
+    from helpers import run_cli
+
+    query = real_pairs / "query" / "t1.png"
+    out = tmp_path / "out"
+    args = ["predict", f"+experiment=zoo_{card}", f"query={query}", f"map={real_pairs}", *SMALL_PARTS,
+            f"hydra.run.dir={out}"]  # fmt: skip
+    code, text = run_cli(args, tmp_path, monkeypatch, tmp_path / "cache")
+    assert code == 0, text[-3000:]
+    changes = json.loads((out / "t1" / "changes.json").read_text())
+    assert changes["method"] == ("lcdicd" if card == "lcdicd_best" else card)
+    assert changes["size"] == {"width": 64, "height": 48}
+    if card == "lcdicd_best":
+        assert "place_net: learns from the train pairs (one place each)" in text

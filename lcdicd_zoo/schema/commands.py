@@ -311,6 +311,10 @@ class PredictConfig(Common):
     fc_siam_diff: Component | None = None  # method=fc_siam_diff's network (conf/model/fc_siam_diff.yaml)
     fc_siam_conc: Component | None = None
     siam_resnet: Component | None = None
+    # a zoo card's experiment (+experiment=zoo_<card>) brings its data (unused: the map is map=) and
+    # its methods (the first is run: cli.predict_overrides)
+    data: Any = None
+    methods: list[str] | None = None
 
 
 @dataclass
