@@ -40,6 +40,7 @@ defaults:
   - _self_
 
 methods: [lcdicd, ae_baseline, random, oracle]  # the methods to run, in table order (method.* entries above; `python -m lcdicd_zoo leaderboard` runs every card)
+train_data: null             # cross-domain: a benchmark (its folder, or its cache name synthetic/<preset>-<hash>) every learned part the methods use is trained on (or found cached for); data's map and queries are scored. null: in-domain
 
 eval:
   protocol: offline          # offline: per-query databases (the paper); sequential: time order, the map grows session by session (needs db_size=all)

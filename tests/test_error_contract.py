@@ -420,6 +420,7 @@ CASES = [
          setup=_cached(lambda c: None), needs_cache=True),
     # ---------------------------------------------------------------- issue 25: transfer sources
     Case("transfer source missing", ["eval", "methods=[lcdicd]", "generic_ae.checkpoint=synthetic/nope"], "generic_ae.checkpoint: no exported model folder, benchmark folder or cached benchmark of that name"),
+    Case("cross-domain source missing", ["eval", "train_data=synthetic/nope"], "train_data: no benchmark folder or cached benchmark of that name (cached benchmarks in {cache}: [])"),
     Case("transfer source without its model", ["eval", *SMALL, "methods=[lcdicd]", "generic_ae.checkpoint=synthetic/tiny", "generic_ae.max_epochs=2"], "generic_ae.checkpoint=synthetic/tiny: no generic_ae trained on {cache}/synthetic/tiny-{key} with this run's generic_ae.*, seed and trainer",
          setup=_cached(lambda c: None), needs_cache=True),
     Case("transfer another input size", ["eval", *SMALL, "methods=[lcdicd]", "generic_ae.checkpoint={given}", "generic_ae.module.net.input_size=[48,48]"], "{given}: network does not match generic_ae.module.net in the config (trained at input_size [32, 32], dim",

@@ -181,7 +181,7 @@ def test_missing_model_names_the_train_command_and_checkpoints_are_checked(
     ):
         find_or_fit(small_model(), tiny_benchmark, ctx)
     given = small_model(f"generic_ae.checkpoint={tmp_path / 'nowhere'}")
-    with pytest.raises(UserError, match=r"generic_ae.checkpoint=.*nowhere: no folder .*nowhere \(an"):
+    with pytest.raises(UserError, match=r"generic_ae.checkpoint=.*nowhere: no folder .*nowhere$"):
         find_or_fit(given, tiny_benchmark, ctx)
 
 

@@ -297,3 +297,43 @@ def test_reuse_keeps_a_refused_cards_reason() -> None:
         merged = merge_previous(now, prev, ["a", "b", "c"])
     assert merged["methods"] == {"a": {"value": 1}}
     assert merged["refused"] == {"b": "cannot run: y", "c": "cannot run: x"}
+
+
+def test_cross_domain_trains_the_learned_parts_on_another_benchmark(real_pairs: Path, tmp_path: Path) -> None:
+    """``train_data=<benchmark>``: on the fixture without train images, in-domain lcdicd cannot run
+    (its generic AE has nothing to learn from); with ``train_data`` = the converted fixture with train
+    pairs, the generic AE is trained there (its cache entry's benchmark is that one), metrics.json
+    records it, the tables' titles (eval's and the leaderboard's) name it, and random, which learns
+    nothing, is unaffected."""
+    from conftest import write_real_pairs
+    from helpers import compose
+
+    from lcdicd_zoo.commands.convert import run as run_convert
+    from lcdicd_zoo.data.format_v1 import load_benchmark
+    from lcdicd_zoo.training.cache import benchmark_fingerprint
+
+    write_real_pairs(tmp_path / "src", train_pairs=False)
+    bench = tmp_path / "bench"
+    run_convert(compose("convert", ["converter=pairs", f"convert.src={tmp_path / 'src'}",
+                                    f"convert.dst={bench}", f"output_dir={tmp_path / 'c'}"]))  # fmt: skip
+    out = tmp_path / "out"
+    args = [f"leaderboard.root={ROOT / 'baselines'}", "leaderboard.cards=[lcdicd,random]",
+            "leaderboard.settings=[gt_viewpoint]", "data=folder", f"data.root={bench}"]  # fmt: skip
+    r = _leaderboard([*args, f"train_data={real_pairs}"], tmp_path, out)
+    assert r.returncode == 0, r.stderr[-3000:]
+    run = json.loads((out / "gt_viewpoint" / "metrics.json").read_text())
+    assert sorted(run["methods"]) == ["lcdicd", "random"] and "refused" not in run
+    (folder,) = run["train_data"]["models"].values()
+    assert list(run["train_data"]["models"]) == ["generic_ae"] and run["train_data"]["benchmark"] == str(
+        real_pairs
+    )
+    manifest = json.loads((Path(folder) / "manifest.json").read_text())
+    assert manifest["key"]["benchmark"] == benchmark_fingerprint(
+        load_benchmark(real_pairs), tmp_path / "cache"
+    )
+    assert "learned parts trained on pairs-src" in (out / "leaderboard.md").read_text()
+    assert "learned parts trained on pairs-src" in (out / "gt_viewpoint" / "table_b.md").read_text()
+    alone = _leaderboard(args, tmp_path, tmp_path / "alone")  # in-domain: lcdicd says why
+    assert alone.returncode == 0, alone.stderr[-3000:]
+    refused = json.loads((tmp_path / "alone" / "gt_viewpoint" / "metrics.json").read_text())["refused"]
+    assert "has no 'train' images to learn from" in refused["lcdicd"]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,12 +17,12 @@ from typing import Any
 import torch
 from hydra.errors import InstantiationException
 from hydra.utils import instantiate
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from lcdicd_zoo.commands.preflight import one_line
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
-from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.format_v1 import Benchmark, load_benchmark
 from lcdicd_zoo.data.source import LoadReport, load_from_config
 from lcdicd_zoo.detector import ChangeDetector
 from lcdicd_zoo.errors import ConfigError, UserError
@@ -61,6 +62,7 @@ class EvalPlan:
     t_start: float  # perf_counter before loading the benchmark
     t_eval: float  # perf_counter after it: card run times exclude generating the benchmark
     map_ids: dict[int, list[int]] | None = None  # sequential protocol: the map before each query
+    train_data: dict[str, Any] | None = None  # cross-domain: the learned parts' benchmark (cross_domain)
 
 
 def settings_from(cfg: DictConfig) -> EvalSettings:
@@ -140,6 +142,69 @@ def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name
     )
 
 
+#: the learned parts a method can use (``<name>.*`` configs); ae_baseline learns the map itself
+LEARNED = (
+    "generic_ae",
+    "bow_vocab",
+    "proposal_net",
+    "place_net",
+    "fc_siam_diff",
+    "fc_siam_conc",
+    "siam_resnet",
+)
+
+
+def _uses(node: Any, model: Mapping[str, Any]) -> list[dict]:
+    """The dicts inside a resolved method config that are ``model`` (same name and ``_target_``)."""
+    if isinstance(node, dict):
+        own = (
+            [node] if node.get("name") == model["name"] and node.get("_target_") == model["_target_"] else []
+        )
+        return own + [d for v in node.values() for d in _uses(v, model)]
+    if isinstance(node, list):
+        return [d for v in node for d in _uses(v, model)]
+    return []
+
+
+def cross_domain(cfg: DictConfig, settings: EvalSettings, out_dir: Path) -> dict[str, Any] | None:
+    """``train_data=<benchmark>``: every learned part the run's methods use is found in the cache for
+    that benchmark, or trained on it now (``eval.train_missing``), and given to the methods as their
+    ``checkpoint``; a part given its own ``checkpoint`` keeps it. Returns what ``metrics.json`` records
+    (``train_data``: the benchmark and each part's folder), None when in-domain."""
+    value = cfg.get("train_data")
+    if not value:
+        return None
+    from lcdicd_zoo.training import find_or_fit
+    from lcdicd_zoo.training.cache import cache_root
+    from lcdicd_zoo.training.cached_fit import named_benchmark_folder
+
+    folder = named_benchmark_folder(
+        str(value), "train_data", cache_root(cfg.cache_dir), what="benchmark folder"
+    )
+    source = load_benchmark(folder, check_images=False)
+    methods = {n: OmegaConf.to_container(cfg.method[n], resolve=True) for n in method_names(cfg)}
+    parts: dict[str, str] = {}
+    for name in LEARNED:
+        model = OmegaConf.to_container(cfg[name], resolve=True) if name in cfg else None
+        uses = [d for node in methods.values() for d in _uses(node, model)] if model else []
+        if not uses:
+            continue
+        given = model.get("checkpoint")
+        if not given:
+            trainable = instantiate(cfg[name])
+            if hasattr(trainable, "check_data"):
+                trainable.check_data(source)
+            given = str(find_or_fit(trainable, source, prepare_context(cfg, settings, out_dir, name)))
+            log.info("%s: cross-domain (train_data): the one of %s: %s", name, folder, given)
+        for d in uses:
+            d["checkpoint"] = given
+        parts[name] = str(given)
+    with open_dict(cfg):
+        for n, node in methods.items():
+            cfg.method[n] = node
+    return {"benchmark": str(folder), "name": source.info.get("name"), "models": parts}
+
+
 def check_lcd_only(bench: Benchmark, detectors: dict[str, ChangeDetector], settings: EvalSettings) -> None:
     """An LCD-only benchmark scores LCD alone: every method must retrieve, in the simultaneous setting."""
     others = [n for n, d in detectors.items() if not d.retrieves]
@@ -157,8 +222,9 @@ def build(cfg: DictConfig) -> EvalPlan:
     validate("eval", cfg)  # every key's type and range, devices, paths, methods: before any work
     check_protocol(cfg)
     out_dir = Path(cfg.output_dir)
-    detectors = {n: build_method(cfg, n) for n in method_names(cfg)}
     settings = settings_from(cfg)
+    cross = cross_domain(cfg, settings, out_dir)
+    detectors = {n: build_method(cfg, n) for n in method_names(cfg)}
     contexts = {n: prepare_context(cfg, settings, out_dir, n) for n in detectors}
     out_dir.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
@@ -198,6 +264,7 @@ def build(cfg: DictConfig) -> EvalPlan:
         t_start=t_start,
         t_eval=t_eval,
         map_ids=map_ids,
+        train_data=cross,
     )
 
 
@@ -264,6 +331,9 @@ def write(
     (:func:`evaluate`), kept in ``metrics.json`` under ``refused`` and printed."""
     out_dir = plan.out_dir
     tables = result_tables(results, masks=uses_segmentation(plan.bench, plan.queries))
+    if plan.train_data:  # cross-domain: every table says where the learned parts come from
+        for t in tables:
+            t.title += f"; learned parts trained on {plan.train_data['name']}"
     has_table_b = results[0].topx is not None
     write_tables(tables, out_dir, table_b_first=has_table_b)
     write_per_object(plan.bench, results, out_dir / "per_object.csv")
@@ -295,6 +365,8 @@ def write(
     )
     if refused:
         metrics["refused"] = dict(refused)
+    if plan.train_data:
+        metrics["train_data"] = plan.train_data
     write_metrics(metrics, out_dir / "metrics.json")
     print(report_text(tables))
     for name, why in (refused or {}).items():

@@ -87,7 +87,10 @@ def add_refused_rows(
     table: Table, metrics: dict[str, Any], cards: dict[str, Card], links: bool = False
 ) -> Table:
     """A row per card that did not run, after the ranked ones: ``-`` in every number column and, in
-    the last (config) column, the card's config and why it did not run."""
+    the last (config) column, the card's config and why it did not run; a cross-domain run's title
+    names the benchmark the learned parts were trained on."""
+    if metrics.get("train_data"):  # cross-domain: the title says where the learned parts come from
+        table.title += f"; learned parts trained on {metrics['train_data']['name']}"
     for name, why in (metrics.get("refused") or {}).items():
         card = cards.get(name)
         config = f"`{card.model['Config']}`; " if card is not None else ""

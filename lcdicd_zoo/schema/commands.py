@@ -27,6 +27,7 @@ from lcdicd_zoo.schema.common import (
 )
 from lcdicd_zoo.schema.components import check_component
 from lcdicd_zoo.schema.paths import (
+    BENCHMARK_SOURCE,
     DEVICE_AVAILABLE,
     DEVICE_NAME,
     EXISTING,
@@ -110,6 +111,7 @@ class EvalConfig(Common):
     methods: Annotated[list[str], Len(1), Custom(_methods)]
     eval: EvalProtocol
     leaderboard: dict | None = None  # conf/leaderboard.yaml (on top of eval) adds its own keys
+    train_data: Annotated[str, BENCHMARK_SOURCE] | None = None  # cross-domain: the learned parts' benchmark
 
     @staticmethod
     def check_node(node: Mapping[str, Any], key: str) -> None:

@@ -75,6 +75,21 @@ def _exported_model(value: str | None) -> str | None:
     return None
 
 
+def _benchmark_source(value: str | None) -> str | None:
+    """``train_data``: a benchmark folder, or a cached benchmark's name under the default cache."""
+    if value is None or (Path(value).expanduser() / "annotations.json").is_file():
+        return None
+    from lcdicd_zoo.errors import UserError
+    from lcdicd_zoo.training.cache import cache_root
+    from lcdicd_zoo.training.cached_fit import named_benchmark_folder
+
+    try:
+        named_benchmark_folder(value, "", cache_root(None), what="benchmark folder")
+    except UserError as exc:
+        return str(exc).split(": ", 1)[1]
+    return None
+
+
 DEVICE = re.compile(r"cpu|mps|cuda(:\d+)?")
 
 
@@ -141,6 +156,8 @@ WRITABLE_DIR = Rule(_creatable)
 BENCHMARK_DIR = Rule(_benchmark_folder)
 #: ``<model>.checkpoint``: a folder exported by ``train``
 EXPORTED_MODEL = Rule(_exported_model)
+#: ``train_data``: a benchmark to train the learned parts on
+BENCHMARK_SOURCE = Rule(_benchmark_source)
 DEVICE_NAME = Rule(_device_format, what="cpu, cuda, cuda:<index> or mps")
 DEVICE_AVAILABLE = Rule(_device_available)
 ACCELERATOR_AVAILABLE = Rule(_accelerator_available)

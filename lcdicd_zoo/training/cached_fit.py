@@ -141,7 +141,9 @@ def given_folder(model: Trainable, context: RunContext) -> Path:
     return entry.folder
 
 
-def named_benchmark_folder(value: str, key: str, cache: Path) -> Path:
+def named_benchmark_folder(
+    value: str, key: str, cache: Path, what: str = "exported model folder, benchmark folder"
+) -> Path:
     """The folder of the benchmark ``value`` names: a folder with ``annotations.json``, else a cached
     benchmark ``<kind>/<name>`` under ``cache``, exactly or by a unique prefix of its folder name."""
     path = Path(value).expanduser()
@@ -152,10 +154,7 @@ def named_benchmark_folder(value: str, key: str, cache: Path) -> Path:
             )
         return path
     if path.is_absolute() or value.startswith((".", "~")):
-        raise UserError(
-            f"{key}={value}: no folder {path} (an exported model, a benchmark folder, or a cached "
-            "benchmark's name <kind>/<name>)"
-        )
+        raise UserError(f"{key}={value}: no folder {path}")
     parent, _, stem = value.rstrip("/").rpartition("/")
     found: list[Path] = []
     if parent and stem and (cache / parent).is_dir():
@@ -170,8 +169,7 @@ def named_benchmark_folder(value: str, key: str, cache: Path) -> Path:
         f"{p.parent.name}/{p.name}" for p in cache.glob("*/*") if (p / "annotations.json").is_file()
     )
     raise UserError(
-        f"{key}={value}: no exported model folder, benchmark folder or cached benchmark of that name "
-        f"(cached benchmarks in {cache}: {cached})"
+        f"{key}={value}: no {what} or cached benchmark of that name (cached benchmarks in {cache}: {cached})"
     )
 
 
