@@ -617,6 +617,31 @@ def test_nclt_lcd_only(tmp_path: Path) -> None:
     assert summary["notes"]["pose rows with NaN left out (2012-01-08)"] == 1
 
 
+def test_nclt_train_images_get_places_from_their_poses(tmp_path: Path) -> None:
+    """Train sessions 2012-03-01 at x = 1 and 31, 2012-04-01 at x = 2 (5-m cells: the map's x = 0, 10,
+    20 are cells 0, 2, 4 -> places 0, 1, 2): x = 1 and x = 2 lie in cell 0 -> place 0 (the map's),
+    x = 31 in cell 6, which no map image is in -> place 3. So place_net has a place seen in two
+    sessions (place 0) and learns from the places, not from train pairs (NCLT has none)."""
+    from lcdicd_zoo.models.place_net.crops import place_groups
+
+    make_nclt(tmp_path / "src")
+    for s, (date, xs) in enumerate((("2012-03-01", (1, 31)), ("2012-04-01", (2,)))):
+        rows = []
+        for k, x in enumerate(xs):
+            u = 1_000_000_000 * (s + 3) + 1_000_000 * k
+            _img(tmp_path / "src" / date / "lb3" / "Cam5" / f"{u}.tiff", 6, 8, 40 + k)
+            rows += [f"{u + d},{x},0,0,0,0,0.0" for d in (-50_000, 20_000)]
+        (tmp_path / "src" / "ground_truth" / f"groundtruth_{date}.csv").write_text("\n".join(rows))
+    trains = "converter.train_sessions=[2012-03-01,2012-04-01]"
+    bench, _ = convert(
+        "nclt", tmp_path / "src", tmp_path / "out", "converter.query_sessions=[2012-02-04]", trains
+    )
+    places = [(r.session, r.place) for r in sorted(bench.by_role("train"), key=lambda r: r.id)]
+    assert places == [("2012-03-01", 0), ("2012-03-01", 3), ("2012-04-01", 0)]
+    assert sorted(r.place for r in bench.by_role("map")) == [0, 1, 2]
+    assert place_groups(bench)[2] == "places"
+
+
 def test_nclt_with_imported_coco_annotations(tmp_path: Path) -> None:
     utimes = make_nclt(tmp_path / "src")
     u = utimes["2012-02-04"][0]

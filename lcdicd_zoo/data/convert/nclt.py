@@ -13,7 +13,9 @@ rotated (``rotate``: cw, the usual upright view, ccw or none) and written as PNG
 ``train_sessions`` (default: none). The GT reference of a query is the map image nearest in x, y
 within ``max_distance_m`` whose yaw differs by at most ``max_yaw_deg`` (queries without one are left
 out and counted). Place = the map image's cell in a grid of ``max_distance_m`` squares (a query takes
-its reference's), so the images next to the reference are not drawn as its distractors.
+its reference's), so the images next to the reference are not drawn as its distractors. A train
+image's place is its own pose's cell by the same grid (a map cell's place, else a new one after the
+map's), so train images of one cell in two sessions are one place: what ``place_net`` learns from.
 
 Changes: with ``annotations`` (a COCO file, e.g. a CVAT or Label Studio export of the converted query
 images) the queries it lists get its boxes / masks (matched by file stem: the converted name or the
@@ -218,10 +220,15 @@ class NCLTConverter(Converter):
             rec = self._add(out, q.paths[i], int(q.utime[i]), q.session, "query", int(place[k]))
             out.add_pair(rec, map_recs[k])
             by_stem[f"Cam{self.camera}_{q.utime[i]}"] = by_stem[str(q.utime[i])] = rec
+        known = {(int(a), int(b)): int(k) for (a, b), k in zip(cells.tolist(), place.tolist(), strict=True)}
         for d in trains:
             t = self.frames(src, d, out)
-            for p, u in zip(t.paths, t.utime.tolist(), strict=True):
-                self._add(out, p, u, d, "train", None)
+            train_cells = np.stack(
+                [np.floor(t.x / self.max_distance_m), np.floor(t.y / self.max_distance_m)], 1
+            )
+            for p, u, (a, b) in zip(t.paths, t.utime.tolist(), train_cells.astype(int).tolist(), strict=True):
+                cell_place = known.setdefault((a, b), len(known))  # a cell no map image is in: a new place
+                self._add(out, p, u, d, "train", cell_place)
         if coco is not None:
             self._import(coco, Path(self.annotations), by_stem, out)
         else:
