@@ -60,6 +60,9 @@ eval:
     num_bins: 1000           # thresholds (equal-width bin edges of [lo, hi]) tried for F1max and the AUPRO curve
     fpr_limit: 0.3           # AUPRO integrates the per-region overlap up to this false-positive rate (anomalib: 0.3)
     iou_threshold: 0.5       # a change box (or mask) matches an annotation at IoU >= this (AP@0.5)
+  temporal:                  # temporal consistency (GeSCF, CVPR 2025): each GT pair swapped, the swapped map warped back (docs/architecture.md §7.1)
+    enabled: false           # gt_viewpoint only, methods that compare a query with one given reference; costs one more prediction per query
+    top_fraction: 0.2        # each map binarised at its own top fraction of covered pixels for the IoU
   save_loc: false            # write every query's LoC map per method as loc/<method>.npz (key: query image id)
   n_overlays: 6              # LoC heat-map overlays written to overlays/ (evenly spread over the queries)
   loc_memory_mb: 1024        # LoC maps kept in RAM per method before spilling to a temporary folder

@@ -50,6 +50,10 @@ class ChangeDetector(ABC):
     retrieves: bool = False
     #: whether it reads the benchmark's annotations (a sanity ceiling; ``predict`` refuses it)
     reads_ground_truth: bool = False
+    #: whether its map of a (query, GT reference) pair is defined with the two images exchanged (the
+    #: reference asked as a query, the query as its given reference): temporal consistency is measured
+    #: for these methods only (``evaluation.temporal``)
+    swaps: bool = False
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:  # noqa: B027 - optional hook
         """Called once before any query (index the map, load or train artefacts)."""

@@ -23,6 +23,7 @@ FAST = [
     "eval.max_queries=4",
     "eval.n_overlays=0",
     "eval.progress=false",
+    "eval.temporal.enabled=true",  # every method's swapped pair too (gt_viewpoint) or its reason
     "generic_ae.max_epochs=1",
     "ae_baseline.k=2",
     "ae_baseline.budget.kind=epochs",
@@ -82,3 +83,12 @@ def test_every_method_runs_on_the_tiny_preset(
     else:
         assert "diagnostics" not in m
     assert (out / "metrics.json").is_file() and (out / "table_b.md").is_file()
+    # temporal consistency: measured for the methods that compare a query with one given reference,
+    # in gt_viewpoint only; every other method says why it was not
+    swaps = retrieves and method != "lcdicd" or method == "random"
+    if setting == "gt_viewpoint" and swaps:
+        t = m["temporal"]
+        assert t["pairs"] + t["uncovered_pairs"] == 4 and 0 <= t["iou"] <= 1, t
+        assert 0 <= t["auroc_swapped"] <= 1
+    else:
+        assert set(m["temporal"]) == {"skipped"}

@@ -39,6 +39,8 @@ from lcdicd_zoo.evaluation.regions import uses_segmentation
 from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
 from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
 from lcdicd_zoo.evaluation.sequential import sequential_plan
+from lcdicd_zoo.evaluation.temporal import TemporalSettings
+from lcdicd_zoo.models.reference.pair_warps import GTPairWarps
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
@@ -80,6 +82,7 @@ def settings_from(cfg: DictConfig) -> EvalSettings:
         loc_memory_mb=float(e.loc_memory_mb),
         seed=int(cfg.seed),
         field_metrics=FieldSettings(**to_plain(e.field)) if "field" in e else FieldSettings(),
+        temporal=TemporalSettings(**to_plain(e.temporal)) if "temporal" in e else TemporalSettings(),
     )
 
 
@@ -204,6 +207,9 @@ def build(cfg: DictConfig) -> EvalPlan:
 def evaluate(plan: EvalPlan, predictor: Predictor | None = None) -> list[MethodResult] | None:
     """Every method through the engine, in table order, on the same queries and candidates; None on
     a non-zero rank of a distributed run."""
+    # eval.temporal: each GT pair registered once, shared by every method (swapped maps come back to
+    # the query's frame through it)
+    warper = GTPairWarps(plan.bench) if plan.settings.temporal.enabled else None
     results = [
         evaluate_method(
             name,
@@ -217,6 +223,7 @@ def evaluate(plan: EvalPlan, predictor: Predictor | None = None) -> list[MethodR
             spill_dir=plan.out_dir / ".loc_spill",
             map_ids=plan.map_ids,
             predictor=predictor,
+            warper=warper,
         )
         for name, detector in plan.detectors.items()
     ]

@@ -34,6 +34,7 @@ from lcdicd_zoo.evaluation.locstore import LocStore
 from lcdicd_zoo.evaluation.pixel_metrics import PixelHistogram, PixelMetrics
 from lcdicd_zoo.evaluation.regions import query_truth, uses_segmentation
 from lcdicd_zoo.evaluation.sampling import CandidateSampler
+from lcdicd_zoo.evaluation.temporal import PairWarper, TemporalResult, TemporalSettings, temporal_consistency
 from lcdicd_zoo.evaluation.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
 
 log = logging.getLogger(__name__)
@@ -56,6 +57,7 @@ class EvalSettings:
     loc_memory_mb: float = 1024.0
     seed: int = 0
     field_metrics: FieldSettings = field(default_factory=FieldSettings)
+    temporal: TemporalSettings = field(default_factory=TemporalSettings)
 
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
@@ -77,6 +79,7 @@ class MethodResult:
     diagnostics: dict[str, Any] = field(
         default_factory=dict
     )  # the detector's own counts (ChangeDetector.diagnostics)
+    temporal: TemporalResult | str | None = None  # eval.temporal: the result, or why it was not measured
 
 
 def latency_percentiles(seconds: Sequence[float]) -> dict[str, float]:
@@ -176,12 +179,14 @@ def evaluate_method(
     spill_dir: Path | None = None,
     map_ids: Mapping[int, list[int]] | None = None,
     predictor: Predictor | None = None,
+    warper: PairWarper | None = None,
 ) -> MethodResult | None:
     """Prepare ``detector``, predict every query in the order given, and score it.
 
     ``map_ids`` (the sequential protocol): before query ``q`` the detector's map grows to ``map_ids[q]``.
     ``predictor``: how the queries are predicted (default: one by one here); one that returns None
     (a non-zero rank of a distributed run) makes this return None: only rank 0 scores.
+    ``warper``: how swapped maps come back to the query's frame (needed with ``settings.temporal``).
     """
     annotated = bench.changes_annotated
     if not annotated and not (detector.retrieves and settings.setting == "simultaneous"):
@@ -227,6 +232,8 @@ def evaluate_method(
         for stage, seconds in pred.timings.items():
             stages[stage] += seconds
 
+    diagnostics = dict(detector.diagnostics())  # the forward run's counts, before any swapped pair
+    temporal = temporal_of(name, detector, bench, queries, candidates, locs, settings, warper)
     t = time.perf_counter()
     topx = acc.result() if annotated else None
     lcd = None
@@ -269,5 +276,41 @@ def evaluate_method(
         timings["predict_ms_per_query"],
         protocol_s,
     )
-    diagnostics = dict(detector.diagnostics())
-    return MethodResult(name, topx, lcd, pixels, timings, locs, hypotheses, field_metrics, diagnostics)
+    return MethodResult(
+        name, topx, lcd, pixels, timings, locs, hypotheses, field_metrics, diagnostics, temporal
+    )
+
+
+def temporal_of(
+    name: str,
+    detector: ChangeDetector,
+    bench: Benchmark,
+    queries: Sequence[int],
+    candidates: Mapping[int, torch.Tensor],
+    locs: LocStore,
+    settings: EvalSettings,
+    warper: PairWarper | None,
+) -> TemporalResult | str | None:
+    """``eval.temporal``: the method's temporal consistency, or the reason it is not measured; None
+    when not asked for."""
+    if not settings.temporal.enabled:
+        return None
+    if settings.setting != "gt_viewpoint":
+        return "measured in the gt_viewpoint setting only (the pair is the protocol's: query, GT reference)"
+    if not bench.changes_annotated:
+        return "the benchmark has no change annotations"
+    if not detector.swaps:
+        kind = type(detector).__name__
+        return f"{kind} does not compare a query with one given reference (ChangeDetector.swaps)"
+    if warper is None:
+        raise ValueError("eval.temporal needs a PairWarper")
+    result = temporal_consistency(name, detector, bench, queries, candidates, locs, settings.temporal, warper)
+    log.info(
+        "%s: temporal consistency over %d pairs: IoU %.3f, AUROC %s forward / %s swapped",
+        name,
+        result.pairs,
+        result.iou,
+        result.auroc_forward,
+        result.auroc_swapped,
+    )
+    return result

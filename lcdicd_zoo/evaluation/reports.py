@@ -14,6 +14,7 @@ from typing import Any
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.evaluation.engine import MethodResult
+from lcdicd_zoo.evaluation.temporal import TemporalResult
 from lcdicd_zoo.tables import Table
 
 
@@ -153,6 +154,39 @@ def field_region_table(results: Sequence[MethodResult]) -> Table | None:
     return table
 
 
+def temporal_table(results: Sequence[MethodResult]) -> Table | None:
+    """``eval.temporal``: each method's agreement with itself when the pair is swapped (§7.1)."""
+    rows = [r for r in results if r.temporal is not None]
+    if not rows:
+        return None
+    measured = [r.temporal for r in rows if isinstance(r.temporal, TemporalResult)]
+    pct = f"{100 * measured[0].top_fraction:g}" if measured else "top"
+    table = Table(
+        "Temporal consistency (gt_viewpoint; the pair swapped, its map warped back to the query)",
+        ["method", "pairs", f"IoU of top-{pct}%", "pixel AUROC (q, r)", "pixel AUROC (r, q)", "unwarped"],
+        digits=3,
+    )
+    for r in rows:
+        t = r.temporal
+        if isinstance(t, TemporalResult):
+            table.rows.append(
+                [
+                    r.name,
+                    t.pairs,
+                    t.iou,
+                    *(_or_dash(v) for v in (t.auroc_forward, t.auroc_swapped)),
+                    t.unwarped,
+                ]
+            )
+        else:
+            table.rows.append([r.name, "-", "-", "-", "-", f"not measured: {t}"])
+    return table
+
+
+def _or_dash(v: float | None) -> float | str:
+    return "-" if v is None else v
+
+
 def timing_table(results: Sequence[MethodResult]) -> Table:
     """Prepare, predict per query, each method's own stages per query, and (LCD + ICD) / LCD."""
     prefix = "stage_ms_per_query/"
@@ -218,6 +252,7 @@ def result_tables(results: Sequence[MethodResult], masks: bool = False) -> list[
         pixel_table(results, masks),
         *field_pixel_tables(results),
         field_region_table(results),
+        temporal_table(results),
         timing_table(results),
     ]
     return [t for t in tables if t is not None]

@@ -18,6 +18,7 @@ import torch
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import LoadReport
 from lcdicd_zoo.evaluation.engine import EvalSettings, MethodResult
+from lcdicd_zoo.evaluation.temporal import TemporalResult
 from lcdicd_zoo.tables import Table
 
 _PACKAGES = (
@@ -92,8 +93,10 @@ def build_metrics(
             "load_s": load_report.seconds,
         },
         "protocol": {
-            **{k: v for k, v in settings.__dict__.items() if k not in ("seed", "field_metrics")},
+            **{k: v for k, v in settings.__dict__.items() if k not in ("seed", "field_metrics", "temporal")},
             "field": asdict(settings.field_metrics),
+            # only when asked for, so that a run without it writes what it wrote before the option existed
+            **({"temporal": asdict(settings.temporal)} if settings.temporal.enabled else {}),
             "fractions": list(settings.fractions),
             "thresholds": list(settings.thresholds),
             "recall_at": list(settings.recall_at),
@@ -107,6 +110,7 @@ def build_metrics(
                 "timings": r.timings,
                 "field": r.field_metrics.summary() if r.field_metrics else None,
                 **({"diagnostics": r.diagnostics} if r.diagnostics else {}),
+                **({"temporal": temporal_summary(r.temporal)} if r.temporal is not None else {}),
             }
             for r in results
         },
@@ -118,6 +122,11 @@ def build_metrics(
         "config": config,
         "choices": dict(choices),
     }
+
+
+def temporal_summary(temporal: TemporalResult | str) -> dict[str, Any]:
+    """``methods.<name>.temporal`` in metrics.json: the measured agreement, or why it was not measured."""
+    return {"skipped": temporal} if isinstance(temporal, str) else temporal.summary()
 
 
 def write_metrics(metrics: Mapping[str, Any], path: Path) -> None:

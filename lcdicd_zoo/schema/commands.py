@@ -57,6 +57,14 @@ class FieldKeys:
 
 
 @dataclass
+class TemporalKeys:
+    """``eval.temporal.*``: temporal consistency (docs/architecture.md §7.1)."""
+
+    enabled: bool
+    top_fraction: Annotated[float, Min(0, open=True), Max(1)]
+
+
+@dataclass
 class EvalProtocol:
     """``eval.*`` in ``conf/eval.yaml`` (README, "Evaluation")."""
 
@@ -72,6 +80,7 @@ class EvalProtocol:
     max_queries: Count | None
     pixel_metrics: bool
     field: FieldKeys
+    temporal: TemporalKeys
     save_loc: bool
     n_overlays: Annotated[int, Min(0), Limit(10_000)]
     loc_memory_mb: Annotated[float, Min(0)]

@@ -60,6 +60,7 @@ class PatchKNNDetector(ChangeDetector):
         require_feature_map(backbone, "method patch_knn")
         self.backbone, self.source, self.retrieval = backbone, source, retrieval
         self.retrieves = source == "reference"
+        self.swaps = source == "reference"  # a map bank holds the swapped query itself
         self.bank_size, self.max_candidates = int(bank_size), int(max_candidates)
         self.projection_dim = None if projection_dim is None else int(projection_dim)
         self.neighbourhood, self.sigma = int(neighbourhood), float(sigma)

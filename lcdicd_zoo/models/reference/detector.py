@@ -37,6 +37,7 @@ class ReferenceDetector(ChangeDetector):
     """Compares a query with its (retrieved or given) references; subclasses define :meth:`pair_loc`."""
 
     retrieves = True
+    swaps = True  # the pair is explicit: any image may be the query, any other its given reference
 
     def __init__(
         self,

@@ -16,6 +16,8 @@ from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 class RandomDetector(ChangeDetector):
     """LoC = i.i.d. uniform noise, seeded per (seed, query id) so results do not depend on query order."""
 
+    swaps = True  # a map of any image, seeded by its id
+
     def __init__(self, seed: int = 0) -> None:
         self.seed = seed
 
