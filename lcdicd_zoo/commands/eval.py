@@ -40,6 +40,8 @@ from lcdicd_zoo.evaluation.regions import uses_segmentation
 from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
 from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
 from lcdicd_zoo.evaluation.sequential import sequential_plan
+from lcdicd_zoo.evaluation.temporal import TemporalSettings
+from lcdicd_zoo.models.reference.pair_warps import GTPairWarps
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
@@ -82,6 +84,7 @@ def settings_from(cfg: DictConfig) -> EvalSettings:
         loc_memory_mb=float(e.loc_memory_mb),
         seed=int(cfg.seed),
         field_metrics=FieldSettings(**to_plain(e.field)) if "field" in e else FieldSettings(),
+        temporal=TemporalSettings(**to_plain(e.temporal)) if "temporal" in e else TemporalSettings(),
     )
 
 
@@ -278,6 +281,9 @@ def evaluate(
     others; its one-line reason is put there instead (a :class:`UserError`: ``cannot run: ...``; any
     other exception: ``failed: <type>: ...``, its traceback logged). Without it, the first error stops
     the run, as ``eval`` does."""
+    # eval.temporal: each GT pair registered once, shared by every method (swapped maps come back to
+    # the query's frame through it)
+    warper = GTPairWarps(plan.bench) if plan.settings.temporal.enabled else None
     results = []
     for name, detector in plan.detectors.items():
         try:
@@ -294,6 +300,7 @@ def evaluate(
                     spill_dir=plan.out_dir / ".loc_spill",
                     map_ids=plan.map_ids,
                     predictor=predictor,
+                    warper=warper,
                 )
             )
         except UserError as exc:
