@@ -16,6 +16,14 @@ change kind (a query's boxes cannot show a ``disappeared`` object). Also printed
 boxes per image (all of them, uncapped) and the milliseconds per image (the ``boxes`` call alone, the
 image already decoded; ``detector``'s one-off prepare, which may train proposal_net, is not counted
 and is printed apart). ``uptime`` is printed before and after: the CPU may be shared.
+
+``--reference parts`` (or ``identity``; docs/architecture.md §6.15) adds a row per method, ``<method> +
+reference``: the query's boxes plus its GT reference's own boxes (the same method on the map image,
+the reference's first ``max-boxes`` after grid5) brought into the query's frame as LCD-ICD's
+``reference_parts`` brings them (``reference_boxes``: a homography from the matched parts of the run's
+``feature``, or the identity), so a ``disappeared`` object can be found; its ``ms / image`` is the
+alignment and warping alone (the query's encoding excluded), its ``prepare`` the detector's (the map's
+features and boxes, cached).
 """
 
 from __future__ import annotations
@@ -37,7 +45,7 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.data.tensors import to_tensor
-from lcdicd_zoo.proposals import prepare_proposal, proposal_boxes
+from lcdicd_zoo.proposals import prepare_proposal, proposal_boxes, reads_ground_truth
 
 METHODS = ("grid5", "dense", "regions", "detector", "gt")
 GRID5 = 6  # grid5's boxes, listed first by every method above
@@ -48,6 +56,10 @@ def main() -> None:
     parser.add_argument("--max-boxes", type=int, default=20, help="boxes per image counted (default 20)")
     parser.add_argument("--iou", type=float, default=0.5, help="IoU for a found object (default 0.5)")
     parser.add_argument("--methods", default=",".join(METHODS), help="comma-separated proposal/ options")
+    parser.add_argument(
+        "--reference", choices=["parts", "identity"], default=None,
+        help="also count the GT reference's own boxes, aligned by LCD-ICD's reference_parts (this alignment)",
+    )  # fmt: skip
     parser.add_argument("overrides", nargs="*", help="overrides of the eval config (data=..., proposal.*)")
     args = parser.parse_args()
     print(f"uptime: {os.popen('uptime').read().strip()}")
@@ -114,6 +126,8 @@ def main() -> None:
                     by_kind,
                 )
             )
+            if args.reference:
+                rows.append(reference_row(args, bench, queries, images, context, shared, own, name, cfg))
     if unused:
         raise SystemExit(f"no proposal method in --methods has {sorted(unused)}")
     k = args.max_boxes
@@ -121,7 +135,7 @@ def main() -> None:
           "| boxes / image | ms / image | prepare [s] |")  # fmt: skip
     print("| --- | --- | --- | --- | --- | --- |")
     for name, fe, ft, nb, ms, ps, _ in rows:
-        label = f"{name} (oracle)" if name == "gt" else name
+        label = f"{name} (oracle)" if name.startswith("gt") else name
         print(
             f"| {label} | {100 * fe / n_objects:.1f} | {100 * ft / n_objects:.1f} | {nb:.1f} | {ms:.1f} "
             f"| {ps:.1f} |"
@@ -136,6 +150,63 @@ def main() -> None:
                  for c in kinds]  # fmt: skip
         print(f"| {name} | " + " | ".join(cells) + " |")
     print(f"\nuptime: {os.popen('uptime').read().strip()}")
+
+
+def reference_row(args, bench, queries, images, context, shared, own, name, cfg) -> tuple:  # noqa: ANN001
+    """The ``<name> + reference`` row: each query's boxes (``grid5 + max-boxes``, as the method's row)
+    plus its GT reference's first ``max-boxes`` own boxes after grid5, warped by the detector's
+    ``reference_boxes``; the ``total`` column counts ``max-boxes`` of each side."""
+    over = [
+        *shared,
+        f"proposal={name}",
+        "+reference_parts=parts",
+        f"reference_parts.alignment={args.reference}",
+    ]
+    over += [o for o in own if OmegaConf.select(cfg, o.split("=", 1)[0]) is not None]
+    lcfg = compose("eval", overrides=over)
+    det = instantiate(lcfg.method.lcdicd, progress=False)
+    t0 = time.perf_counter()
+    det.prepare(bench, context)
+    prepare_s = time.perf_counter() - t0
+    found_extra = found_total = n_boxes = 0
+    by_kind: dict[str, list[int]] = {}
+    seconds = 0.0
+    for q in queries:
+        anns = bench.annotations_of(q.id)
+        boxes, feats = det.encode(images[q.id], anns if reads_ground_truth(det.proposal) else None)
+        t0 = time.perf_counter()
+        ((warped, slots),) = det.reference_boxes(images[q.id], boxes, feats, [bench.reference_of(q.id)])
+        seconds += time.perf_counter() - t0
+        own_boxes = warped[slots >= GRID5]  # the reference's own boxes after its grid5, best first
+        n_boxes += len(boxes) + len(warped)
+        if not anns:
+            continue
+        gt = torch.tensor([a.xyxy for a in anns], dtype=torch.float64)
+        for kept, counter in (
+            (torch.cat([boxes[: GRID5 + args.max_boxes], own_boxes[: args.max_boxes]]), "extra"),
+            (torch.cat([boxes[: args.max_boxes], own_boxes[: args.max_boxes]]), "total"),
+        ):
+            hits = box_iou(gt, kept.double()).amax(dim=1) >= args.iou
+            if counter == "extra":
+                found_extra += int(hits.sum())
+                for a, h in zip(anns, hits.tolist(), strict=True):
+                    tally = by_kind.setdefault(str(a.change), [0, 0])
+                    tally[0], tally[1] = tally[0] + int(h), tally[1] + 1
+            else:
+                found_total += int(hits.sum())
+    if args.reference == "parts":
+        counts = det.alignment_counts
+        print(f"{name} + reference: {counts['parts']} homographies from parts, {counts['identity']} identity")
+    label = f"{name} + reference ({args.reference})"
+    return (
+        label,
+        found_extra,
+        found_total,
+        n_boxes / len(queries),
+        1000 * seconds / len(queries),
+        prepare_s,
+        by_kind,
+    )
 
 
 if __name__ == "__main__":

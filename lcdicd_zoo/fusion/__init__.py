@@ -6,6 +6,7 @@ from lcdicd_zoo.fusion.pooling import (
     ScoreWeightedPooling,
     Top1Pooling,
     fuse_and_pool,
+    fuse_and_pool_each,
 )
 from lcdicd_zoo.fusion.rank_fusion import (
     ArithmeticFusion,
@@ -45,5 +46,6 @@ __all__ = [
     "arithmetic_fusion",
     "box_space_sum",
     "fuse_and_pool",
+    "fuse_and_pool_each",
     "harmonic_fusion",
 ]

@@ -100,3 +100,27 @@ def fuse_and_pool(
     is one (H, W) gather instead of Y of them plus a pooling over Y * H * W values."""
     grid, cells = fusion.cells(boxes, ranks, height, width, worst_rank=worst_rank)
     return to_pixels(grid, pooling(cells, scores))
+
+
+def fuse_and_pool_each(
+    fusion: Any,
+    pooling: Any,
+    boxes: list[Tensor],
+    ranks: list[Tensor],
+    height: int,
+    width: int,
+    *,
+    worst_rank: float,
+    scores: Tensor | None,
+) -> Tensor:
+    """The per-hypothesis path: hypothesis ``h`` has its own (n_h, 4) boxes and (n_h,) ranks (e.g. the
+    query's plus its reference-side parts), so each is fused on its own grid, gathered to (H, W), and the
+    (Y, H, W) maps are pooled. With every hypothesis given the same boxes it equals
+    :func:`fuse_and_pool` bit for bit (each rule is row-wise in Y, each pooling element-wise)."""
+    if len(boxes) != len(ranks) or not boxes:
+        raise ValueError(f"need one box set per hypothesis's ranks, got {len(boxes)} and {len(ranks)}")
+    maps = [  # one hypothesis at a time: their grids differ
+        fusion(b, r.reshape(1, -1), height, width, worst_rank=worst_rank)[0]
+        for b, r in zip(boxes, ranks, strict=True)
+    ]
+    return pooling(torch.stack(maps), scores)

@@ -110,6 +110,7 @@ class EvalConfig(Common):
     methods: Annotated[list[str], Len(1), Custom(_methods)]
     eval: EvalProtocol
     leaderboard: dict | None = None  # conf/leaderboard.yaml (on top of eval) adds its own keys
+    reference_parts: Component | None = None  # +reference_parts=...: LCD-ICD's reference-side parts
 
     @staticmethod
     def check_node(node: Mapping[str, Any], key: str) -> None:
@@ -308,6 +309,7 @@ class PredictConfig(Common):
     index: Component
     method: Component
     place_net: Component | None = None
+    reference_parts: Component | None = None
     fc_siam_diff: Component | None = None  # method=fc_siam_diff's network (conf/model/fc_siam_diff.yaml)
     fc_siam_conc: Component | None = None
     siam_resnet: Component | None = None

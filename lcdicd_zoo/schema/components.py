@@ -42,6 +42,11 @@ def _component(node: Any, key: str) -> None:
     check_component(node, key)  # a nested component (defined below the schemas that refer to it)
 
 
+def _optional_component(node: Any, key: str) -> None:
+    if node is not None:
+        check_component(node, key)
+
+
 Fraction = Annotated[float, Min(0), Max(1, open=True)]
 Weight = Annotated[float, Min(0)]
 Checkpoint = Annotated[str, EXPORTED_MODEL] | None
@@ -305,6 +310,20 @@ class LCDICDMethod:
     cache_features: bool
     progress: bool
     opr_weighting: Literal["paper_total", "per_part"] = "paper_total"
+    reference_parts: Annotated[Any, Custom(_optional_component)] = None  # conf/reference_parts/
+
+
+@dataclass
+class ReferencePartsConfig:
+    """``conf/reference_parts/*.yaml`` (``method.lcdicd.reference_parts``)."""
+
+    _target_: str
+    alignment: Literal["parts", "identity"] = "parts"
+    top: Count | None = None
+    min_matches: Count = 4
+    ransac_px: Annotated[float, Min(0, open=True)] = 10.0
+    max_area_ratio: Annotated[float, Min(1)] = 2.0
+    min_side: Weight = 1.0
 
 
 @dataclass
@@ -500,6 +519,7 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.fusion.rank_fusion.BordaFusion": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.CombSUMFusion": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.CombMNZFusion": NoArguments,
+    "lcdicd_zoo.models.lcdicd.reference_parts.ReferenceParts": ReferencePartsConfig,
     "lcdicd_zoo.fusion.pooling.MinPooling": NoArguments,
     "lcdicd_zoo.fusion.pooling.MeanPooling": NoArguments,
     "lcdicd_zoo.fusion.pooling.ScoreWeightedPooling": ScoreWeightedPooling,

@@ -6,11 +6,13 @@ fused pixel-wise in box space and pooled over hypotheses): the map index's ``lcd
 (``index=dense``, the default: :func:`lcdicd_zoo.retrieval.lcd_search` then
 :func:`lcdicd_zoo.retrieval.icd_ranks`; docs/architecture.md §6.13 for the others). Timed stages per
 query: ``features`` (proposals + crops + extractor), ``lcd`` (distances + NBNN + top-Y), ``icd``
-(ranks + fusion + pooling).
+(ranks + fusion + pooling), and with ``reference_parts`` on, ``reference`` (part matching, the
+homographies, the query crops at the warped reference boxes and their ranks).
 """
 
 from __future__ import annotations
 
+import logging
 import time
 from typing import Any
 
@@ -19,12 +21,23 @@ import torch
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
+from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FeatureExtractor
-from lcdicd_zoo.fusion.pooling import fuse_and_pool
+from lcdicd_zoo.fusion.pooling import fuse_and_pool, fuse_and_pool_each
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_ragged, prepare_map_index
+from lcdicd_zoo.models.lcdicd.reference_parts import (
+    ReferenceParts,
+    map_boxes,
+    mutual_matches,
+    part_homography,
+    reference_part_ranks,
+    warp_boxes,
+)
 from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth, reads_image
 from lcdicd_zoo.retrieval.database import FeatureDatabase
-from lcdicd_zoo.retrieval.index import DenseIndex, MapIndex, NBNNWeights
+from lcdicd_zoo.retrieval.index import DenseIndex, Found, MapIndex, NBNNWeights
+
+log = logging.getLogger(__name__)
 
 
 class LCDICDDetector(ChangeDetector):
@@ -49,6 +62,7 @@ class LCDICDDetector(ChangeDetector):
         cache_features: bool = True,
         progress: bool = True,
         index: MapIndex | None = None,
+        reference_parts: ReferenceParts | None = None,
     ) -> None:
         if n_hypotheses < 1:
             raise ValueError(f"n_hypotheses must be >= 1, got {n_hypotheses}")
@@ -64,6 +78,10 @@ class LCDICDDetector(ChangeDetector):
         self.database: FeatureDatabase | None = None
         self._grown = None
         self.map_from_cache = False
+        # None (the paper's): the query's boxes only, shared by every hypothesis (docs/architecture.md §6.15)
+        self.reference_parts = reference_parts
+        self.map_boxes: dict[int, torch.Tensor] = {}
+        self.alignment_counts = {"parts": 0, "identity": 0}
 
     @property
     def reads_ground_truth(self) -> bool:  # type: ignore[override]
@@ -81,6 +99,19 @@ class LCDICDDetector(ChangeDetector):
             batch_images=self.batch_images,
             progress=self.progress,
         )
+        if self.reference_parts is not None:
+            self.map_boxes = map_boxes(
+                bench,
+                self.proposal,
+                cache_dir=context.cache_dir,
+                use_cache=self.cache_features,
+                device=context.device,
+                on_mismatch=context.on_mismatch,
+            )
+            counts = self.database.counts.tolist()
+            for i, c in zip(self.database.ids.tolist(), counts, strict=True):
+                if self.map_boxes[i].shape[0] != c:
+                    raise UserError(f"map image {i}: {self.map_boxes[i].shape[0]} cached boxes, {c} features")
         self.index.build(self.database)
         self._grown: set[int] | None = None  # grow_map(): the ids indexed so far (None: the whole map)
 
@@ -146,6 +177,8 @@ class LCDICDDetector(ChangeDetector):
             hypothesis_ids=hypothesis_ids,
         )
         t2 = time.perf_counter()
+        if self.reference_parts is not None:
+            return self._locate_with_reference(image, boxes, feats, found, allowed, (t0, t1, t2))
         ranks = self.index.ranks(found)  # reuses LCD's distances (or kNN lists)
         # fused and pooled on the query's box grid, then one gather to pixels (docs/architecture.md §6.6)
         loc = fuse_and_pool(
@@ -165,3 +198,95 @@ class LCDICDDetector(ChangeDetector):
             hypothesis_scores=found.hypothesis_scores.cpu(),
             timings={"features": t1 - t0, "lcd": t2 - t1, "icd": t3 - t2},
         )
+
+    def reference_boxes(
+        self, image: torch.Tensor, boxes: torch.Tensor, feats: torch.Tensor, hypothesis_ids: list[int]
+    ) -> list[tuple[torch.Tensor, torch.Tensor]]:
+        """Each hypothesis's reference parts in the query's frame: per id, the (m, 4) warped boxes kept
+        and the (m,) slots of the reference parts they came from (part 0, the full image, never)."""
+        rp = self.reference_parts
+        assert rp is not None
+        h, w = image.shape[-2:]
+        db = self.index.database
+        rows = db.rows_of(hypothesis_ids)
+        ref = [self.map_boxes[int(i)].to(boxes.device) for i in hypothesis_ids]
+        if rp.alignment == "parts":
+            matches = mutual_matches(feats, db.feats[rows], db.mask[rows])
+        out = []
+        for y, ref_boxes in enumerate(ref):  # one homography per hypothesis (Y OpenCV calls)
+            hom = part_homography(boxes, ref_boxes, matches[y], w, h, rp) if rp.alignment == "parts" else None
+            if rp.alignment == "parts":
+                kind = "parts" if hom is not None else "identity"
+                self.alignment_counts[kind] += 1
+                if kind == "identity" and self.alignment_counts["identity"] <= 5:
+                    log.warning(
+                        "lcdicd: no homography from the parts of map image %d (identity used)",
+                        int(hypothesis_ids[y]),
+                    )
+            warped, keep = warp_boxes(ref_boxes[1:], hom, w, h, rp.min_side)
+            slots = torch.nonzero(keep).flatten() + 1
+            out.append((warped[keep], slots))
+        return out
+
+    def _locate_with_reference(
+        self,
+        image: torch.Tensor,
+        boxes: torch.Tensor,
+        feats: torch.Tensor,
+        found: Found,
+        allowed: torch.Tensor | None,
+        times: tuple[float, float, float],
+    ) -> Prediction:
+        """:meth:`locate` with reference-side parts: the per-hypothesis fusion path (§6.15)."""
+        t0, t1, t2 = times
+        h, w = image.shape[-2:]
+        ranks = self.index.ranks(found)  # (Y, n_q), as without reference parts
+        ids = found.hypothesis_ids.tolist()
+        top = ids[: self.reference_parts.top or len(ids)]
+        t3 = time.perf_counter()
+        parts = self.reference_boxes(image, boxes, feats, top)
+        all_boxes = torch.cat([b for b, _ in parts])
+        db = self.index.database
+        db = db if allowed is None else db.subset(allowed)
+        if db.num_entries != found.num_entries:  # the rank lists must be the index's
+            raise RuntimeError(
+                f"reference ranks over {db.num_entries} entries, the index's over {found.num_entries}"
+            )
+        if all_boxes.shape[0]:
+            crop_feats = encode_ragged(image[None].to(boxes.device), [all_boxes], self.feature)[0]
+            rows = db.rows_of(top).repeat_interleave(
+                torch.tensor([b.shape[0] for b, _ in parts], device=db.ids.device)
+            )
+            slots = torch.cat([s for _, s in parts])
+            ref_ranks = reference_part_ranks(
+                crop_feats, db, rows.to(crop_feats.device), slots.to(crop_feats.device)
+            )
+        else:
+            ref_ranks = ranks.new_zeros(0)
+        per_hyp = ref_ranks.split([b.shape[0] for b, _ in parts])
+        box_sets = [torch.cat([boxes, b]) for b, _ in parts] + [boxes] * (len(ids) - len(top))
+        rank_sets = [torch.cat([ranks[y], per_hyp[y].to(ranks.dtype)]) for y in range(len(top))]
+        rank_sets += [ranks[y] for y in range(len(top), len(ids))]
+        t4 = time.perf_counter()
+        loc = fuse_and_pool_each(
+            self.fusion,
+            self.pooling,
+            box_sets,
+            rank_sets,
+            h,
+            w,
+            worst_rank=found.num_entries,
+            scores=found.hypothesis_scores,
+        )
+        t5 = time.perf_counter()
+        return Prediction(
+            loc=loc.float().cpu(),
+            hypothesis_ids=found.hypothesis_ids.cpu(),
+            hypothesis_scores=found.hypothesis_scores.cpu(),
+            timings={"features": t1 - t0, "lcd": t2 - t1, "reference": t4 - t3, "icd": (t3 - t2) + (t5 - t4)},
+        )
+
+    def diagnostics(self) -> dict[str, Any]:
+        if self.reference_parts is None or self.reference_parts.alignment != "parts":
+            return {}
+        return {"reference_alignment": dict(self.alignment_counts)}
