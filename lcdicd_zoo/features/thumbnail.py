@@ -25,6 +25,7 @@ class ThumbnailFeature(FeatureExtractor):
         self.input_size = (int(size[0]), int(size[1]))
         self.grey, self.zero_mean, self.normalize = bool(grey), bool(zero_mean), bool(normalize)
         self.dim = self.input_size[0] * self.input_size[1] * (1 if grey else 3)
+        self.cell_layout = (1 if grey else 3, *self.input_size)  # the flattened (C, h, w): fusion=*_cells
 
     def fingerprint(self) -> dict[str, Any]:
         return {

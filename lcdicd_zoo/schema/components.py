@@ -478,6 +478,15 @@ class RRFFusion:
 
 
 @dataclass
+class CellCueFusion:
+    """``conf/fusion/*_cells.yaml``."""
+
+    _target_: str
+    base: Annotated[Any, Custom(_component)]
+    weight: Weight = 1.0
+
+
+@dataclass
 class ScoreWeightedPooling:
     """``conf/pooling/score_weighted.yaml``."""
 
@@ -520,6 +529,7 @@ BY_TARGET: dict[str, type] = {
     "lcdicd_zoo.fusion.rank_fusion.CombSUMFusion": NoArguments,
     "lcdicd_zoo.fusion.rank_fusion.CombMNZFusion": NoArguments,
     "lcdicd_zoo.models.lcdicd.reference_parts.ReferenceParts": ReferencePartsConfig,
+    "lcdicd_zoo.fusion.pixel_cue.CellCueFusion": CellCueFusion,
     "lcdicd_zoo.fusion.pooling.MinPooling": NoArguments,
     "lcdicd_zoo.fusion.pooling.MeanPooling": NoArguments,
     "lcdicd_zoo.fusion.pooling.ScoreWeightedPooling": ScoreWeightedPooling,

@@ -36,6 +36,10 @@ class GenericAEFeature(FeatureExtractor):
         depth = len(model.module["net"]["channels"])
         if not self.map_layers or any(not 1 <= i <= depth for i in self.map_layers):
             raise ValueError(f"map_layers must name encoder stages 1..{depth}, got {list(self.map_layers)}")
+        channels = model.module["net"]["channels"]
+        factor = 2 ** len(channels)
+        # the flattened bottleneck's (C, h, w) order (ConvAutoencoder.encode): fusion=*_cells reads it
+        self.cell_layout = (int(channels[-1]), self.input_size[0] // factor, self.input_size[1] // factor)
         self.net = None
         self.weights_digest: str | None = None
 

@@ -23,6 +23,7 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.fusion.pixel_cue import cell_distances, paste_cells
 from lcdicd_zoo.fusion.pooling import fuse_and_pool, fuse_and_pool_each
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_ragged, prepare_map_index
 from lcdicd_zoo.models.lcdicd.reference_parts import (
@@ -81,6 +82,13 @@ class LCDICDDetector(ChangeDetector):
         # None (the paper's): the query's boxes only, shared by every hypothesis (docs/architecture.md §6.15)
         self.reference_parts = reference_parts
         self.map_boxes: dict[int, torch.Tensor] = {}
+        # fusion=*_cells (docs/architecture.md §6.16) reads the feature's (C, h, w) cells
+        self.cell_cue = hasattr(fusion, "sharpen")
+        if self.cell_cue and getattr(feature, "cell_layout", None) is None:
+            raise ValueError(
+                f"fusion {type(fusion).__name__} needs a feature with a cell layout (generic_ae, thumbnail); "
+                f"{type(feature).__name__} has none"
+            )
         self.alignment_counts = {"parts": 0, "identity": 0}
 
     @property
@@ -180,6 +188,14 @@ class LCDICDDetector(ChangeDetector):
         if self.reference_parts is not None:
             return self._locate_with_reference(image, boxes, feats, found, allowed, (t0, t1, t2))
         ranks = self.index.ranks(found)  # reuses LCD's distances (or kNN lists)
+        if self.cell_cue:  # per pixel: the box rule's maps sharpened by the matched parts' cells
+            matched = self._matched(feats, found.hypothesis_ids)
+            cue = paste_cells(boxes, cell_distances(feats, matched, self.feature.cell_layout), h, w)
+            maps = self.fusion.sharpen(self.fusion(boxes, ranks, h, w, worst_rank=found.num_entries), cue)
+            loc = self.pooling(maps, found.hypothesis_scores)
+            return self._prediction(
+                loc, found, {"features": t1 - t0, "lcd": t2 - t1, "icd": time.perf_counter() - t2}
+            )
         # fused and pooled on the query's box grid, then one gather to pixels (docs/architecture.md §6.6)
         loc = fuse_and_pool(
             self.fusion,
@@ -268,22 +284,61 @@ class LCDICDDetector(ChangeDetector):
         rank_sets = [torch.cat([ranks[y], per_hyp[y].to(ranks.dtype)]) for y in range(len(top))]
         rank_sets += [ranks[y] for y in range(len(top), len(ids))]
         t4 = time.perf_counter()
-        loc = fuse_and_pool_each(
-            self.fusion,
-            self.pooling,
-            box_sets,
-            rank_sets,
-            h,
-            w,
-            worst_rank=found.num_entries,
-            scores=found.hypothesis_scores,
-        )
+        if self.cell_cue:  # the cue over each hypothesis's own boxes: query parts, then reference parts
+            matched = self._matched(feats, found.hypothesis_ids)
+            layout = self.feature.cell_layout
+            crop_parts = crop_feats.split([b.shape[0] for b, _ in parts]) if all_boxes.shape[0] else None
+            maps, cues = [], []
+            for y, (b, r) in enumerate(zip(box_sets, rank_sets, strict=True)):
+                side, match = feats, matched[y]
+                if y < len(top) and crop_parts is not None:
+                    side = torch.cat([feats, crop_parts[y]])
+                    match = torch.cat(
+                        [match, db.feats[rows.split([x.shape[0] for x, _ in parts])[y], parts[y][1]]]
+                    )
+                maps.append(self.fusion(b, r.reshape(1, -1), h, w, worst_rank=found.num_entries)[0])
+                cues.append(paste_cells(b, cell_distances(side, match[None], layout), h, w)[0])
+            loc = self.pooling(
+                self.fusion.sharpen(torch.stack(maps), torch.stack(cues)), found.hypothesis_scores
+            )
+        else:
+            loc = fuse_and_pool_each(
+                self.fusion,
+                self.pooling,
+                box_sets,
+                rank_sets,
+                h,
+                w,
+                worst_rank=found.num_entries,
+                scores=found.hypothesis_scores,
+            )
         t5 = time.perf_counter()
         return Prediction(
             loc=loc.float().cpu(),
             hypothesis_ids=found.hypothesis_ids.cpu(),
             hypothesis_scores=found.hypothesis_scores.cpu(),
             timings={"features": t1 - t0, "lcd": t2 - t1, "reference": t4 - t3, "icd": (t3 - t2) + (t5 - t4)},
+        )
+
+    def _matched(self, feats: torch.Tensor, hypothesis_ids: torch.Tensor) -> torch.Tensor:
+        """(n_q, D) query parts -> (Y, n_q, D): each part's nearest real part of each hypothesis (the
+        part its rank counts; ties: the lowest slot), on exact L2."""
+        db = self.index.database
+        rows = db.rows_of(hypothesis_ids)
+        hyp = db.feats[rows]  # (Y, n, D)
+        d = torch.cdist(
+            feats[None].expand(hyp.shape[0], -1, -1), hyp, compute_mode="donot_use_mm_for_euclid_dist"
+        )
+        d = d.masked_fill(~db.mask[rows][:, None, :], float("inf"))
+        k = d.argmin(dim=2)  # (Y, n_q)
+        return hyp.gather(1, k[..., None].expand(-1, -1, hyp.shape[2]))
+
+    def _prediction(self, loc: torch.Tensor, found: Found, timings: dict[str, float]) -> Prediction:
+        return Prediction(
+            loc=loc.float().cpu(),
+            hypothesis_ids=found.hypothesis_ids.cpu(),
+            hypothesis_scores=found.hypothesis_scores.cpu(),
+            timings=timings,
         )
 
     def diagnostics(self) -> dict[str, Any]:
