@@ -20,7 +20,7 @@ hydra:
   sweeper:
     params:
       # every file in conf/ablation_arm/, listed (tests/test_sweeps.py checks none is missing)
-      +ablation_arm: paper,feature_bow,feature_colour_hist,feature_hog,feature_place_net,feature_thumbnail,feature_torchvision_random,fusion_arithmetic,fusion_borda,fusion_combmnz,fusion_combsum,fusion_geometric,fusion_isr,fusion_max,fusion_median,fusion_min,fusion_rrf,pooling_mean,pooling_score_weighted,pooling_top1,proposal_dense,proposal_detector,proposal_full,proposal_gt_oracle,proposal_regions
+      +ablation_arm: paper,feature_bow,feature_colour_hist,feature_hog,feature_place_net,feature_thumbnail,feature_torchvision_random,fusion_arithmetic,fusion_borda,fusion_combmnz,fusion_combsum,fusion_geometric,fusion_harmonic_cells,fusion_isr,fusion_max,fusion_max_cells,fusion_median,fusion_min,fusion_rrf,pooling_mean,pooling_score_weighted,pooling_top1,proposal_dense,proposal_detector,proposal_full,proposal_gt_oracle,proposal_regions
   sweep:
     subdir: ${hydra.job.num}  # one folder per arm (its config is in metrics.json)
   callbacks:
