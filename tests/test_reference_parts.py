@@ -184,3 +184,33 @@ def _crop(image: torch.Tensor, box: torch.Tensor) -> torch.Tensor:
     from lcdicd_zoo.proposals import crop_boxes
 
     return crop_boxes(image[None], box.reshape(1, 4), (4, 4))[0]
+
+
+def test_map_boxes_cached_as_encoded_and_a_damaged_file_is_one_error(tiny_benchmark, tmp_path) -> None:
+    """The cached boxes are those the map index cut (proposal_boxes on each decoded map image), a second
+    prepare reads them back, the detector checks their counts against the map features, and a file that
+    does not load is one UserError naming it (exit 2)."""
+    from lcdicd_zoo.context import RunContext
+    from lcdicd_zoo.data.tensors import to_tensor
+    from lcdicd_zoo.errors import UserError
+    from lcdicd_zoo.models.lcdicd.reference_parts import BOXES, map_boxes
+    from lcdicd_zoo.proposals import proposal_boxes
+
+    det = LCDICDDetector(Grid5Proposals(), ThumbnailFeature((4, 4)), MaxFusion(), MinPooling(),
+                         progress=False, reference_parts=ReferenceParts())  # fmt: skip
+    det.prepare(tiny_benchmark, RunContext(cache_dir=str(tmp_path)))
+    first = min(det.map_boxes)
+    image = to_tensor(tiny_benchmark.load_image(first))
+    assert torch.equal(det.map_boxes[first], proposal_boxes(Grid5Proposals(), image).float())
+    again = map_boxes(tiny_benchmark, Grid5Proposals(), cache_dir=str(tmp_path))
+    assert sorted(again) == sorted(det.map_boxes)
+    assert all(torch.equal(again[i], det.map_boxes[i]) for i in again)
+    query = tiny_benchmark.by_role("query")[0]
+    pred = det.locate(
+        to_tensor(tiny_benchmark.load_image(query.id)), hypothesis_ids=[tiny_benchmark.reference_of(query.id)]
+    )
+    assert pred.loc.shape == (query.height, query.width) and sum(det.alignment_counts.values()) == 1
+    (entry,) = (tmp_path / "features").glob("map-boxes-*")
+    (entry / BOXES).write_bytes(b"not a tensor file")
+    with pytest.raises(UserError, match=BOXES):
+        map_boxes(tiny_benchmark, Grid5Proposals(), cache_dir=str(tmp_path), on_mismatch="refuse")
