@@ -336,11 +336,18 @@ def test_yamls_instantiate_the_rules() -> None:
         "fusion": {name: type(rule) for name, rule in RULES.items() if name != "rrf_k5"},
         "pooling": {name: type(p) for name, p in POOLINGS.items() if name != "score_weighted_t1"},
     }
+    # the *_cells rules wrap a base rule (docs/architecture.md §6.16): checked against their own build
+    from lcdicd_zoo.fusion.pixel_cue import CellCueFusion
+
+    cells = {"harmonic_cells": CellCueFusion(HarmonicFusion()), "max_cells": CellCueFusion(MaxFusion())}
     for group, expected in classes.items():
-        assert sorted(f.stem for f in (CONF / group).glob("*.yaml")) == sorted(expected)
+        extra = cells if group == "fusion" else {}
+        assert sorted(f.stem for f in (CONF / group).glob("*.yaml")) == sorted([*expected, *extra])
         for name, cls in expected.items():
             built = instantiate(OmegaConf.load(CONF / group / f"{name}.yaml"))
             assert type(built) is cls and built == cls(), (group, name)
+        for name, rule in extra.items():
+            assert instantiate(OmegaConf.load(CONF / group / f"{name}.yaml")) == rule, name
 
 
 def test_oracle_like_features_put_the_highest_loc_on_the_pasted_patch() -> None:
