@@ -214,3 +214,17 @@ def test_map_boxes_cached_as_encoded_and_a_damaged_file_is_one_error(tiny_benchm
     (entry / BOXES).write_bytes(b"not a tensor file")
     with pytest.raises(UserError, match=BOXES):
         map_boxes(tiny_benchmark, Grid5Proposals(), cache_dir=str(tmp_path), on_mismatch="refuse")
+
+
+def test_a_bad_reference_parts_key_is_one_line_exit_2(tmp_path, monkeypatch) -> None:
+    """The schema checks the group before any work: an unknown alignment names its key."""
+    from helpers import run_cli
+
+    code, text = run_cli(
+        ["eval", "data=synthetic_tiny", "+reference_parts=parts", "reference_parts.alignment=sideways"],
+        tmp_path,
+        monkeypatch,
+        tmp_path / "cache",
+    )
+    assert code == 2 and "reference_parts.alignment" in text, text
+    assert len(text.strip().splitlines()) == 1, text

@@ -38,6 +38,14 @@ from lcdicd_zoo.schema.types import Custom, Len, Limit, Max, Min, Rule, check
 
 Data = Annotated[Any, Custom(check_data)]
 Component = Annotated[Any, Custom(check_component)]
+
+
+def _optional_component(node: Any, key: str) -> None:
+    if node is not None:  # a union with None would hide the component's own message
+        check_component(node, key)
+
+
+OptionalComponent = Annotated[Any, Custom(_optional_component)]
 Device = Annotated[str, DEVICE_NAME, DEVICE_AVAILABLE]
 Percent = Annotated[float, Min(0, open=True), Max(100)]
 Threshold = Annotated[float, Min(0, open=True), Max(1)]
@@ -110,7 +118,7 @@ class EvalConfig(Common):
     methods: Annotated[list[str], Len(1), Custom(_methods)]
     eval: EvalProtocol
     leaderboard: dict | None = None  # conf/leaderboard.yaml (on top of eval) adds its own keys
-    reference_parts: Component | None = None  # +reference_parts=...: LCD-ICD's reference-side parts
+    reference_parts: OptionalComponent = None  # +reference_parts=...: LCD-ICD's reference-side parts
 
     @staticmethod
     def check_node(node: Mapping[str, Any], key: str) -> None:
@@ -309,7 +317,7 @@ class PredictConfig(Common):
     index: Component
     method: Component
     place_net: Component | None = None
-    reference_parts: Component | None = None
+    reference_parts: OptionalComponent = None
     fc_siam_diff: Component | None = None  # method=fc_siam_diff's network (conf/model/fc_siam_diff.yaml)
     fc_siam_conc: Component | None = None
     siam_resnet: Component | None = None
