@@ -196,7 +196,8 @@ def reference_row(args, bench, queries, images, context, shared, own, name, cfg)
                 found_total += int(hits.sum())
     if args.reference == "parts":
         counts = det.alignment_counts
-        print(f"{name} + reference: {counts['parts']} homographies from parts, {counts['identity']} identity")
+        why = ", ".join(f"{k} {counts[k]}" for k in ("few_matches", "ransac", "implausible"))
+        print(f"{name} + reference: {counts['parts']} homographies, {counts['identity']} identity ({why})")
     label = f"{name} + reference ({args.reference})"
     return (
         label,

@@ -72,11 +72,15 @@ def test_part_homography_recovers_a_shift_and_needs_enough_matches() -> None:
     query = ref + torch.tensor([4.0, 2, 4, 2])
     query[0] = torch.tensor([0.0, 0, 64, 48])
     match = torch.tensor([-1, 1, 2, 3, 4])
-    h = part_homography(query, ref, match, 64, 48, ReferenceParts())
-    assert h is not None and np.allclose(h / h[2, 2], [[1, 0, 4], [0, 1, 2], [0, 0, 1]], atol=1e-6)
-    assert part_homography(query, ref, match, 64, 48, ReferenceParts(min_matches=5)) is None
+    h, why = part_homography(query, ref, match, 64, 48, ReferenceParts())
+    assert (
+        why == "parts"
+        and h is not None
+        and np.allclose(h / h[2, 2], [[1, 0, 4], [0, 1, 2], [0, 0, 1]], atol=1e-6)
+    )
+    assert part_homography(query, ref, match, 64, 48, ReferenceParts(min_matches=5)) == (None, "few_matches")
     small = ref / torch.tensor([np.sqrt(10.0)] * 4)
-    assert part_homography(small.float(), ref, match, 64, 48, ReferenceParts()) is None
+    assert part_homography(small.float(), ref, match, 64, 48, ReferenceParts()) == (None, "implausible")
 
 
 def test_reference_part_ranks_by_hand_and_naive() -> None:
@@ -209,7 +213,9 @@ def test_map_boxes_cached_as_encoded_and_a_damaged_file_is_one_error(tiny_benchm
     pred = det.locate(
         to_tensor(tiny_benchmark.load_image(query.id)), hypothesis_ids=[tiny_benchmark.reference_of(query.id)]
     )
-    assert pred.loc.shape == (query.height, query.width) and sum(det.alignment_counts.values()) == 1
+    counts = det.alignment_counts
+    assert pred.loc.shape == (query.height, query.width) and counts["parts"] + counts["identity"] == 1
+    assert counts["identity"] == counts["few_matches"] + counts["ransac"] + counts["implausible"]
     (entry,) = (tmp_path / "features").glob("map-boxes-*")
     (entry / BOXES).write_bytes(b"not a tensor file")
     with pytest.raises(UserError, match=BOXES):

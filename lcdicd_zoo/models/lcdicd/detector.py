@@ -89,7 +89,8 @@ class LCDICDDetector(ChangeDetector):
                 f"fusion {type(fusion).__name__} needs a feature with a cell layout (generic_ae, thumbnail); "
                 f"{type(feature).__name__} has none"
             )
-        self.alignment_counts = {"parts": 0, "identity": 0}
+        # homographies from parts, identity fallbacks, and why (few_matches / ransac / implausible)
+        self.alignment_counts = {"parts": 0, "identity": 0, "few_matches": 0, "ransac": 0, "implausible": 0}
 
     @property
     def reads_ground_truth(self) -> bool:  # type: ignore[override]
@@ -230,15 +231,18 @@ class LCDICDDetector(ChangeDetector):
             matches = mutual_matches(feats, db.feats[rows], db.mask[rows])
         out = []
         for y, ref_boxes in enumerate(ref):  # one homography per hypothesis (Y OpenCV calls)
-            hom = part_homography(boxes, ref_boxes, matches[y], w, h, rp) if rp.alignment == "parts" else None
+            hom = None
             if rp.alignment == "parts":
-                kind = "parts" if hom is not None else "identity"
-                self.alignment_counts[kind] += 1
-                if kind == "identity" and self.alignment_counts["identity"] <= 5:
-                    log.warning(
-                        "lcdicd: no homography from the parts of map image %d (identity used)",
-                        int(hypothesis_ids[y]),
-                    )
+                hom, why = part_homography(boxes, ref_boxes, matches[y], w, h, rp)
+                self.alignment_counts["parts" if hom is not None else "identity"] += 1
+                if hom is None:
+                    self.alignment_counts[why] += 1
+                    if self.alignment_counts["identity"] <= 5:
+                        log.warning(
+                            "lcdicd: no homography from the parts of map image %d (%s; identity used)",
+                            int(hypothesis_ids[y]),
+                            why,
+                        )
             warped, keep = warp_boxes(ref_boxes[1:], hom, w, h, rp.min_side)
             slots = torch.nonzero(keep).flatten() + 1
             out.append((warped[keep], slots))

@@ -109,19 +109,21 @@ def part_homography(
     width: int,
     height: int,
     config: ReferenceParts,
-) -> np.ndarray | None:
+) -> tuple[np.ndarray | None, str]:
     """The (3, 3) reference -> query homography from the corners of the matched box pairs (``match``
-    (n_q,) of :func:`mutual_matches`, one hypothesis), or None: too few pairs, RANSAC found none, or it
-    is implausible."""
+    (n_q,) of :func:`mutual_matches`, one hypothesis) and ``"parts"``, or None and why: ``few_matches``
+    (under ``min_matches`` pairs), ``ransac`` (OpenCV found none) or ``implausible``."""
     j = torch.nonzero(match >= 0).flatten()
     if j.numel() < config.min_matches:
-        return None
+        return None, "few_matches"
     dst = corners(query_boxes[j].double()).reshape(-1, 2).cpu().numpy()
     src = corners(ref_boxes[match[j]].double()).reshape(-1, 2).cpu().numpy()
     homography, _ = cv2.findHomography(src, dst, cv2.RANSAC, float(config.ransac_px))
-    if homography is None or not plausible(homography, width, height, config.max_area_ratio):
-        return None
-    return homography
+    if homography is None:
+        return None, "ransac"
+    if not plausible(homography, width, height, config.max_area_ratio):
+        return None, "implausible"
+    return homography, "parts"
 
 
 def warp_boxes(
