@@ -66,6 +66,7 @@ eval:
   progress: true             # progress bars
   device: cpu                # device handed to methods that compute (cpu | cuda)
   train_missing: true        # methods with artefacts: train what is missing (false: fail and name the train command)
+  threads: 0                 # torch and OpenCV threads of the run (0: their defaults, all cores); 1 is often faster beside other processes
 
 hydra:
   job:

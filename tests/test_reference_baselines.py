@@ -105,7 +105,7 @@ class FixedRegistration(HomographyRegistration):
         super().__init__()
         object.__setattr__(self, "answer", answer)
 
-    def __call__(self, query_rgb: np.ndarray, reference_rgb: np.ndarray) -> Registration:
+    def __call__(self, query_rgb: np.ndarray, reference_rgb: np.ndarray, *keypoints: object) -> Registration:
         return self.answer
 
 

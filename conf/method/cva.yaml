@@ -6,3 +6,4 @@ normalize: true              # standardise each image per channel before the cha
 bins: 256                    # histogram bins of Otsu's threshold
 registration: ${registration}  # register the reference first (conf/registration/; picked on data.generator.seed=1); null = unaligned
 uncovered_loc: 0.0           # LoC of query pixels the warped reference does not cover: 0 = no evidence of change
+batched: false               # true: compare the query with all its references in one call (batched kernels, within float32 rounding; docs/architecture.md §6.10); false: per pair, bit for bit as before

@@ -8,3 +8,4 @@ iterations: 30               # k-means (Lloyd) iteration budget
 normalize: true              # the difference image is the CVA magnitude of per-channel standardised images
 registration: ${registration}  # register the reference first (conf/registration/; picked on data.generator.seed=1); null = unaligned
 uncovered_loc: 0.0           # LoC of query pixels the warped reference does not cover: 0 = no evidence of change
+batched: false               # true: compare the query with all its references in one call (batched kernels, within float32 rounding; docs/architecture.md §6.10); false: per pair, bit for bit as before

@@ -6,3 +6,4 @@ sigma: 1.0                   # Gaussian smoothing sigma in query pixels (0 = non
 normalize: true              # standardise each image per channel (mean / std) before differencing
 registration: null           # none: the reference as it is (method aligned_diff registers it first)
 uncovered_loc: 0.0           # LoC of query pixels a warped reference does not cover (with a registration only)
+batched: false               # true: compare the query with all its references in one call (batched kernels, within float32 rounding; docs/architecture.md §6.10); false: per pair, bit for bit as before

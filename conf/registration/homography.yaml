@@ -14,3 +14,5 @@ max_area_ratio: 2.0          # plausible homography: the warped image's area wit
 refine: true                 # refine an accepted feature homography with ECC started from it (sub-pixel; kept only if it converges)
 max_refine_px: 8.0           # a refinement that moves a corner farther than this is discarded (divergence guard)
 ecc_scale: 0.5               # ECC (refinement and fallback) runs at this fraction of the resolution: ~4x faster, sub-pixel still
+estimator: ransac            # robust estimator of the feature homography: ransac (cv2.RANSAC) | magsac (USAC MAGSAC++)
+max_iters: 2000              # estimator iterations at most (OpenCV's default)

@@ -151,11 +151,21 @@ def check_lcd_only(bench: Benchmark, detectors: dict[str, ChangeDetector], setti
         )
 
 
+def set_threads(threads: int) -> None:
+    """``eval.threads``: torch's intra-op threads and OpenCV's for this process (0 leaves both)."""
+    if threads > 0:
+        import cv2
+
+        torch.set_num_threads(threads)
+        cv2.setNumThreads(threads)
+
+
 def build(cfg: DictConfig) -> EvalPlan:
     """Check the config and build the methods (before any slow work), then load the benchmark and
     pick the queries and their candidates."""
     validate("eval", cfg)  # every key's type and range, devices, paths, methods: before any work
     check_protocol(cfg)
+    set_threads(int(cfg.eval.get("threads", 0)))
     out_dir = Path(cfg.output_dir)
     detectors = {n: build_method(cfg, n) for n in method_names(cfg)}
     settings = settings_from(cfg)

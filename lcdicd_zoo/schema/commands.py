@@ -78,6 +78,7 @@ class EvalProtocol:
     progress: bool
     device: Device
     train_missing: bool
+    threads: Annotated[int, Min(0), Limit(4096)]
 
 
 def _methods(value: Any, key: str) -> None:

@@ -11,6 +11,7 @@ from typing import Any
 
 from torch import Tensor
 
+from lcdicd_zoo.models.differencing import batched as bat
 from lcdicd_zoo.models.differencing.pca_kmeans import pca_kmeans_score
 from lcdicd_zoo.models.differencing.pixel import change_magnitude, cva_score, pixel_difference
 from lcdicd_zoo.models.differencing.ssim import ssim_change
@@ -30,12 +31,16 @@ class PixelDiffDetector(ReferenceDetector):
         normalize: bool = True,
         registration: HomographyRegistration | None = None,
         uncovered_loc: float = 0.0,
+        batched: bool = False,
     ) -> None:
-        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        super().__init__(retrieval, pooling, registration, uncovered_loc, batched)
         self.sigma, self.normalize = float(sigma), bool(normalize)
 
     def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
         return pixel_difference(query, reference, covered, self.sigma, self.normalize)
+
+    def batch_loc(self, query: Tensor, references: Tensor, covered: Tensor | None) -> Tensor:
+        return bat.pixel_difference(query, references, covered, self.sigma, self.normalize)
 
 
 class SSIMDiffDetector(ReferenceDetector):
@@ -49,12 +54,16 @@ class SSIMDiffDetector(ReferenceDetector):
         radius: int = 5,
         registration: HomographyRegistration | None = None,
         uncovered_loc: float = 0.0,
+        batched: bool = False,
     ) -> None:
-        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        super().__init__(retrieval, pooling, registration, uncovered_loc, batched)
         self.sigma, self.radius = float(sigma), int(radius)
 
     def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
         return ssim_change(query, reference, covered, sigma=self.sigma, radius=self.radius)
+
+    def batch_loc(self, query: Tensor, references: Tensor, covered: Tensor | None) -> Tensor:
+        return bat.ssim_change(query, references, covered, sigma=self.sigma, radius=self.radius)
 
 
 class CVADetector(ReferenceDetector):
@@ -68,12 +77,16 @@ class CVADetector(ReferenceDetector):
         bins: int = 256,
         registration: HomographyRegistration | None = None,
         uncovered_loc: float = 0.0,
+        batched: bool = False,
     ) -> None:
-        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        super().__init__(retrieval, pooling, registration, uncovered_loc, batched)
         self.normalize, self.bins = bool(normalize), int(bins)
 
     def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
         return cva_score(query, reference, covered, self.normalize, self.bins)
+
+    def batch_loc(self, query: Tensor, references: Tensor, covered: Tensor | None) -> Tensor:
+        return bat.cva_score(query, references, covered, self.normalize, self.bins)
 
 
 class PCAKMeansDetector(ReferenceDetector):
@@ -89,8 +102,9 @@ class PCAKMeansDetector(ReferenceDetector):
         normalize: bool = True,
         registration: HomographyRegistration | None = None,
         uncovered_loc: float = 0.0,
+        batched: bool = False,
     ) -> None:
-        super().__init__(retrieval, pooling, registration, uncovered_loc)
+        super().__init__(retrieval, pooling, registration, uncovered_loc, batched)
         self.block, self.n_components, self.iterations = int(block), int(n_components), int(iterations)
         self.normalize = bool(normalize)
 

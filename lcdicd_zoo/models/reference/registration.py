@@ -31,6 +31,16 @@ from torch import Tensor
 from lcdicd_zoo.errors import ConfigError
 
 FEATURES = ("orb", "akaze", "sift", "none")
+#: the robust homography estimators of ``cv2.findHomography``: RANSAC (today's) or USAC's MAGSAC++
+ESTIMATORS = {"ransac": cv2.RANSAC, "magsac": cv2.USAC_MAGSAC}
+
+
+class Keypoints(NamedTuple):
+    """One grey image's keypoints and descriptors (None when it has none): computed once per image
+    and reused for every pair it is in (the query against each hypothesis, a map image in many queries)."""
+
+    points: tuple  # cv2.KeyPoint, as detectAndCompute returns them
+    descriptors: np.ndarray | None
 
 
 class Registration(NamedTuple):
@@ -40,7 +50,7 @@ class Registration(NamedTuple):
     reason: str  # why the feature path (and ECC) failed, "" when it succeeded
 
 
-def _grey(rgb: np.ndarray) -> np.ndarray:
+def grey(rgb: np.ndarray) -> np.ndarray:
     return cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2GRAY)
 
 
@@ -75,10 +85,18 @@ class HomographyRegistration:
     refine: bool = True
     max_refine_px: float = 8.0
     ecc_scale: float = 0.5
+    estimator: str = "ransac"
+    max_iters: int = 2000
 
     def __post_init__(self) -> None:
         if self.features not in FEATURES:
             raise ConfigError(f"registration.features must be one of {FEATURES}, got {self.features!r}")
+        if self.estimator not in ESTIMATORS:
+            raise ConfigError(
+                f"registration.estimator must be one of {tuple(ESTIMATORS)}, got {self.estimator!r}"
+            )
+        if self.max_iters < 1:
+            raise ConfigError(f"registration.max_iters must be >= 1, got {self.max_iters}")
         if self.features == "akaze" and not hasattr(cv2, "AKAZE_create"):
             raise ConfigError(
                 f"registration.features=akaze: this OpenCV ({cv2.__version__}) has no AKAZE in its core "
@@ -92,11 +110,23 @@ class HomographyRegistration:
             return cv2.AKAZE_create(), cv2.NORM_HAMMING
         return cv2.SIFT_create(nfeatures=self.max_features), cv2.NORM_L2
 
-    def by_features(self, query: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray | None, int, str]:
-        """(homography or None, inliers, reason) of the feature + RANSAC path on grey uint8 images."""
-        detector, norm = self._detector()
-        kq, dq = detector.detectAndCompute(query, None)
-        kr, dr = detector.detectAndCompute(reference, None)
+    def keypoints(self, grey: np.ndarray) -> Keypoints:
+        """The keypoints and descriptors of a grey uint8 image (deterministic: same image, same set)."""
+        points, descriptors = self._detector()[0].detectAndCompute(grey, None)
+        return Keypoints(tuple(points), descriptors)
+
+    def by_features(
+        self,
+        query: np.ndarray,
+        reference: np.ndarray,
+        query_keypoints: Keypoints | None = None,
+        reference_keypoints: Keypoints | None = None,
+    ) -> tuple[np.ndarray | None, int, str]:
+        """(homography or None, inliers, reason) of the feature + RANSAC path on grey uint8 images;
+        keypoints given are those of the image (:meth:`keypoints`), computed here when not."""
+        norm = self._detector()[1]
+        kq, dq = query_keypoints or self.keypoints(query)
+        kr, dr = reference_keypoints or self.keypoints(reference)
         if dq is None or dr is None or len(kq) < 4 or len(kr) < 4:
             return None, 0, f"{self.features}: too few keypoints ({len(kq)} / {len(kr)})"
         pairs = cv2.BFMatcher(norm).knnMatch(dr, dq, k=2)
@@ -105,7 +135,9 @@ class HomographyRegistration:
             return None, 0, f"{self.features}: {len(good)} matches pass the ratio test (< {self.min_inliers})"
         src = np.float32([kr[m.queryIdx].pt for m in good]).reshape(-1, 1, 2)
         dst = np.float32([kq[m.trainIdx].pt for m in good]).reshape(-1, 1, 2)
-        h, inlier_mask = cv2.findHomography(src, dst, cv2.RANSAC, self.ransac_px)
+        h, inlier_mask = cv2.findHomography(
+            src, dst, ESTIMATORS[self.estimator], self.ransac_px, maxIters=self.max_iters
+        )
         inliers = int(inlier_mask.sum()) if inlier_mask is not None else 0
         if h is None or inliers < self.min_inliers:
             return None, inliers, f"{self.features}: {inliers} RANSAC inliers (< {self.min_inliers})"
@@ -157,13 +189,20 @@ class HomographyRegistration:
             return None, "ECC: implausible homography"
         return h / h[2, 2], ""
 
-    def __call__(self, query_rgb: np.ndarray, reference_rgb: np.ndarray) -> Registration:
-        """Register ``reference_rgb`` to ``query_rgb`` (uint8 (H, W, 3) RGB arrays of one size)."""
-        q, r = _grey(query_rgb), _grey(reference_rgb)
+    def __call__(
+        self,
+        query_rgb: np.ndarray,
+        reference_rgb: np.ndarray,
+        query_keypoints: Keypoints | None = None,
+        reference_keypoints: Keypoints | None = None,
+    ) -> Registration:
+        """Register ``reference_rgb`` to ``query_rgb`` (uint8 (H, W, 3) RGB arrays of one size); the
+        images' :meth:`keypoints` (of their grey versions) may be given, so that each is found once."""
+        q, r = grey(query_rgb), grey(reference_rgb)
         reasons = []
         inliers = 0
         if self.features != "none":
-            h, inliers, why = self.by_features(q, r)
+            h, inliers, why = self.by_features(q, r, query_keypoints, reference_keypoints)
             if h is not None:
                 if self.ecc and self.refine:
                     refined, _ = self.by_ecc(q, r, init=h)

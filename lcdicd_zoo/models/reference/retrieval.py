@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 import cv2
+import numpy as np
 import torch
 from torch import Tensor
 
@@ -97,8 +98,8 @@ class ReferenceRetrieval:
         return found.hypothesis_ids.cpu(), found.hypothesis_scores.cpu()
 
 
-def load_reference(bench: Benchmark, image_id: int, size: tuple[int, int]) -> Tensor:
-    """Map image ``image_id`` as (3, H, W) floats in [0, 1] at ``size`` = (H, W) of the query.
+def load_reference_rgb(bench: Benchmark, image_id: int, size: tuple[int, int]) -> np.ndarray:
+    """Map image ``image_id`` as uint8 RGB (H, W, 3) at ``size`` = (H, W) of the query.
 
     A reference of another size is resized to the query's (area interpolation when shrinking,
     bilinear when enlarging), so every pixel comparison is between images of one size.
@@ -108,4 +109,10 @@ def load_reference(bench: Benchmark, image_id: int, size: tuple[int, int]) -> Te
     if rgb.shape[:2] != (h, w):
         shrink = rgb.shape[0] * rgb.shape[1] > h * w
         rgb = cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA if shrink else cv2.INTER_LINEAR)
-    return to_tensor(rgb)
+    return rgb
+
+
+def load_reference(bench: Benchmark, image_id: int, size: tuple[int, int]) -> Tensor:
+    """Map image ``image_id`` as (3, H, W) floats in [0, 1] at ``size`` = (H, W) of the query
+    (:func:`load_reference_rgb`, then ``to_tensor``)."""
+    return to_tensor(load_reference_rgb(bench, image_id, size))
