@@ -10,9 +10,18 @@ import sys
 from pathlib import Path
 
 import pytest
+import torch
 
 from lcdicd_zoo.zoo import load_cards
-from lcdicd_zoo.zoo.leaderboard import INDEX_END, INDEX_START, leaderboard_table, write_index
+from lcdicd_zoo.zoo.leaderboard import (
+    INDEX_END,
+    INDEX_START,
+    front_of,
+    is_oracle,
+    leaderboard_table,
+    pareto_front,
+    write_index,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -69,7 +78,12 @@ def test_leaderboard_runs_cards_together_in_both_settings(tmp_path: Path) -> Non
         "simultaneous setting" in text
         and "gt_viewpoint setting" in text
         and (out / "leaderboard.png").stat().st_size
+        and (out / "pareto.png").stat().st_size
     )
+    column = sim.columns.index("on the front")
+    on = {r[0]: r[column] for r in sim.rows}
+    assert on["[oracle](oracle/README.md)"] == ""  # an oracle is never on the front
+    assert "yes" in on.values() and set(on.values()) <= {"yes", ""}
     index = write_index(root, tables, "leaderboard.png", "Command: test")
     written = index.read_text()
     assert written.count(INDEX_START) == 1 and written.count(INDEX_END) == 1
@@ -202,3 +216,56 @@ def test_two_cards_can_run_one_method_in_two_configurations(tmp_path: Path) -> N
     (root / "random_twice" / "metafile.yml").write_text(yaml.safe_dump(meta))
     with pytest.raises(UserError, match=r"random_twice/metafile.yml: Models\[0\].Name must be"):
         load_cards(root)
+
+
+def _naive_front(ms: list[float], acc: list[float], ok: list[bool]) -> list[bool]:
+    """The definition, pair by pair: eligible and no eligible other point no worse on both axes and
+    better on one."""
+    n = len(ms)
+    return [
+        ok[i]
+        and not any(
+            ok[j] and ms[j] <= ms[i] and acc[j] >= acc[i] and (ms[j] < ms[i] or acc[j] > acc[i])
+            for j in range(n)
+        )
+        for i in range(n)
+    ]
+
+
+def test_pareto_front_by_hand() -> None:
+    """(ms, top-X): a (10, 50), b (20, 40), c (5, 30), d (100, 60), e (10, 50), f (1, 100) an oracle,
+    h (50, 60). b is beaten by a (faster and better), d by h (faster, as good); a and e are equal, so
+    both stay; c is the fastest eligible, h the best; f is not eligible and beats no one."""
+    ms = [10.0, 20.0, 5.0, 100.0, 10.0, 1.0, 50.0]
+    acc = [50.0, 40.0, 30.0, 60.0, 50.0, 100.0, 60.0]
+    ok = [True, True, True, True, True, False, True]
+    want = [True, False, True, False, True, False, True]
+    assert pareto_front(ms, acc, ok) == want == _naive_front(ms, acc, ok)
+    assert pareto_front([3.0], [0.0]) == [True]
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(20):  # random clouds with ties, against the definition
+        m = torch.randint(1, 6, (9,), generator=gen).double().tolist()
+        a = torch.randint(0, 5, (9,), generator=gen).double().tolist()
+        k = (torch.rand(9, generator=gen) > 0.2).tolist()
+        assert pareto_front(m, a, k) == _naive_front(m, a, k)
+
+
+def test_front_of_a_run_leaves_oracles_out() -> None:
+    """From a metrics dict: the oracle (by its class, or an LCD-ICD with proposal=gt) is off the front
+    and does not push the others off it; the rest as the hand rule says."""
+
+    def method(ms: float, acc: float) -> dict:
+        return {"timings": {"predict_ms_per_query": ms}, "topx": {"accuracy": {"20": {"0.5": acc}}}}
+
+    gt = {"_target_": "lcdicd_zoo.models.lcdicd.detector.LCDICDDetector",
+          "proposal": {"_target_": "lcdicd_zoo.proposals.gt.GTProposals"}}  # fmt: skip
+    metrics = {
+        "methods": {"oracle": method(1, 100), "lcd_gt": method(2, 90), "fast": method(5, 20),
+                    "slow": method(900, 40), "beaten": method(950, 30)},
+        "config": {"method": {"oracle": {"_target_": "lcdicd_zoo.models.sanity.detector.OracleDetector"},
+                              "lcd_gt": gt, "fast": {"_target_": "x.Fast"}}},
+    }  # fmt: skip
+    assert is_oracle(gt) and not is_oracle({"_target_": "x.Fast"}) and not is_oracle(None)
+    assert front_of(metrics, (20, 0.5)) == {
+        "oracle": False, "lcd_gt": False, "fast": True, "slow": True, "beaten": False
+    }  # fmt: skip

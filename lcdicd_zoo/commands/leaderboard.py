@@ -3,9 +3,10 @@
 Each card's method is composed from the card's own experiment (``+experiment=zoo_<card>``) plus the
 run's overrides and resolved there, so it is exactly the card's config; then all of them run in one
 eval per setting — same benchmark, queries, per-query databases and top-X cut — under the card's
-name. Writes ``<setting>/`` (every eval output), ``leaderboard.md/.csv/.json``, ``leaderboard.png``
-and, when ``leaderboard.write_index`` allows, the index ``baselines/README.md`` and its figure; when
-``leaderboard.write_cards`` allows, every card's results (one entry per setting, from the same runs).
+name. Writes ``<setting>/`` (every eval output), ``leaderboard.md/.csv/.json``, ``leaderboard.png``,
+``pareto.png`` (top-X against ms per query, the Pareto front) and, when ``leaderboard.write_index``
+allows, the index ``baselines/README.md`` and its figure; when ``leaderboard.write_cards`` allows,
+every card's results (one entry per setting, from the same runs).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.run_metrics import write_metrics
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.zoo import Card, load_cards, update_card
-from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, write_index
+from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, plot_pareto, write_index
 
 
 def _key(override: str) -> str:
@@ -161,6 +162,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                "runs": {s: str(out / s / "metrics.json") for s in settings}}  # fmt: skip
     (out / "leaderboard.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
     figure = plot_leaderboard(runs, sort_by, out / "leaderboard.png")
+    plot_pareto(runs, sort_by, out / "pareto.png")  # accuracy against ms per query, the front drawn
     for t in tables:
         print(t.to_markdown(), end="\n\n")
     if should_write(cfg.leaderboard.write_index, cfg, cards):

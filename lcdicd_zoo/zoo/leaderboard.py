@@ -3,7 +3,9 @@
 Reads the ``metrics.json`` dicts of ``python -m lcdicd_zoo leaderboard``'s runs (one per setting, all
 cards' methods on the same queries, databases and top-X cut) and writes the leaderboard table (rows
 sorted by top-X accuracy at ``sort_by`` = (X, θ), best first), a bar figure and the index block of
-``baselines/README.md``.
+``baselines/README.md``; and the cost view: top-X at ``sort_by`` against ms per query, the Pareto
+front of each setting (:func:`pareto_front`: the cards no other card beats on both axes; oracles, which
+read the ground truth, are drawn but never on it) as the table's column "on the front" and a figure.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import torch
 
 matplotlib.use("Agg")  # files only; never needs a display
 import matplotlib.pyplot as plt  # noqa: E402
@@ -45,6 +48,53 @@ def rows(metrics: Mapping[str, Any], sort_by: Sequence[float]) -> list[tuple[str
     return sorted(methods, key=lambda item: -float(item[1]["topx"]["accuracy"][x][theta]))
 
 
+#: method classes that read the ground truth (a ceiling, not a method), and proposals that do (§6.1)
+ORACLE_TARGETS = ("lcdicd_zoo.models.sanity.detector.OracleDetector",)
+ORACLE_PROPOSALS = ("lcdicd_zoo.proposals.gt.GTProposals",)
+
+
+def is_oracle(method_config: Mapping[str, Any] | None) -> bool:
+    """Whether a method's resolved config (``metrics.json``: ``config.method.<name>``) reads the truth."""
+    if not method_config:
+        return False
+    proposal = method_config.get("proposal")
+    return method_config.get("_target_") in ORACLE_TARGETS or (
+        isinstance(proposal, Mapping) and proposal.get("_target_") in ORACLE_PROPOSALS
+    )
+
+
+def pareto_front(
+    ms: Sequence[float], accuracy: Sequence[float], eligible: Sequence[bool] | None = None
+) -> list[bool]:
+    """Which points are on the Pareto front of (low ms, high accuracy): point ``i`` is, when eligible,
+    unless an eligible ``j`` has ``ms_j <= ms_i`` and ``acc_j >= acc_i`` with one of them strict (equal
+    points are both on it). All pairs at once, one (n, n) comparison."""
+    t = torch.tensor(list(ms), dtype=torch.float64)
+    a = torch.tensor(list(accuracy), dtype=torch.float64)
+    ok = (
+        torch.ones(len(t), dtype=torch.bool)
+        if eligible is None
+        else torch.tensor(list(eligible), dtype=torch.bool)
+    )
+    no_worse = (t[:, None] <= t[None, :]) & (a[:, None] >= a[None, :])  # [j, i]: j no worse than i on both
+    better = (t[:, None] < t[None, :]) | (a[:, None] > a[None, :])
+    dominated = (no_worse & better & ok[:, None]).any(dim=0)
+    return (ok & ~dominated).tolist()
+
+
+def front_of(metrics: Mapping[str, Any], sort_by: Sequence[float]) -> dict[str, bool]:
+    """Each method of one run: on the front of top-X at ``sort_by`` against predict ms per query."""
+    x, theta = _key(sort_by[0]), _key(sort_by[1])
+    names = list(metrics["methods"])
+    configs = (metrics.get("config") or {}).get("method") or {}
+    flags = pareto_front(
+        [float(metrics["methods"][n]["timings"]["predict_ms_per_query"]) for n in names],
+        [float(metrics["methods"][n]["topx"]["accuracy"][x][theta]) for n in names],
+        [not is_oracle(configs.get(n)) for n in names],
+    )
+    return dict(zip(names, flags, strict=True))
+
+
 def leaderboard_table(
     metrics: Mapping[str, Any], cards: Mapping[str, Card], sort_by: Sequence[float], links: bool = False
 ) -> Table:
@@ -59,6 +109,7 @@ def leaderboard_table(
         "pixel AUROC",
         "pixel AP",
         "ms/query",
+        "on the front",
         "prepare s",
         "config",
     ]
@@ -70,6 +121,7 @@ def leaderboard_table(
         f"{_label(protocol['mode'], _key(sort_by[0]), _key(sort_by[1]))}"
     )
     table = Table(title, columns, digits=1)
+    front = front_of(metrics, sort_by)
     for name, m in rows(metrics, sort_by):
         acc = m["topx"]["accuracy"]
         lcd, pix, t = m.get("lcd"), m.get("pixels"), m["timings"]
@@ -82,6 +134,7 @@ def leaderboard_table(
                 f"{pix['auroc']:.3f}" if pix else "-",
                 f"{pix['ap']:.3f}" if pix else "-",
                 float(t["predict_ms_per_query"]),
+                "yes" if front[name] else "",
                 float(t["prepare_s"]),
                 f"`{card.model['Config']}`" if card is not None else "-",
             ]
@@ -111,6 +164,41 @@ def plot_leaderboard(runs: Mapping[str, Mapping[str, Any]], sort_by: Sequence[fl
         ax.set_title(f"{setting} setting")
         ax.grid(axis="x", alpha=0.3)
         ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_pareto(runs: Mapping[str, Mapping[str, Any]], sort_by: Sequence[float], path: Path) -> Path:
+    """One panel per setting: top-X at ``sort_by`` against ms per query (log axis), every card a
+    labelled point, the Pareto front (:func:`front_of`) a step line through its cards, oracles hollow."""
+    x, theta = _key(sort_by[0]), _key(sort_by[1])
+    fig, axes = plt.subplots(1, len(runs), figsize=(5.6 * len(runs), 4.4), squeeze=False)
+    for ax, (setting, metrics) in zip(axes[0], runs.items(), strict=True):
+        configs = (metrics.get("config") or {}).get("method") or {}
+        front = front_of(metrics, sort_by)
+        points = {
+            n: (float(m["timings"]["predict_ms_per_query"]), float(m["topx"]["accuracy"][x][theta]))
+            for n, m in metrics["methods"].items()
+        }
+        for n, (ms, acc) in points.items():
+            oracle = is_oracle(configs.get(n))
+            ax.scatter([ms], [acc], s=28, facecolors="none" if oracle else ("C3" if front[n] else "C0"),
+                       edgecolors="C3" if front[n] else "C0", zorder=3)  # fmt: skip
+            ax.annotate(n, (ms, acc), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        on = sorted(p for n, p in points.items() if front[n])
+        if on:  # the front as a staircase: from each front card, flat to the next faster-and-worse one
+            ax.step(
+                [p[0] for p in on], [p[1] for p in on], where="post", color="C3", lw=1, label="Pareto front"
+            )
+            ax.legend(fontsize=7, loc="lower right")
+        ax.set_xscale("log")
+        ax.set_xlabel("predict ms per query (log)")
+        ax.set_ylabel(_label(metrics["protocol"]["mode"], x, theta) + " [%]")
+        ax.set_title(f"{setting} setting")
+        ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
