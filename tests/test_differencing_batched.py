@@ -15,6 +15,7 @@ from lcdicd_zoo.fusion.pooling import MinPooling
 from lcdicd_zoo.models.differencing import batched as bat
 from lcdicd_zoo.models.differencing.detector import PixelDiffDetector, SSIMDiffDetector
 from lcdicd_zoo.models.differencing.filters import masked_blur, normalize_colours
+from lcdicd_zoo.models.differencing.pca_kmeans import pca_kmeans_score
 from lcdicd_zoo.models.differencing.pixel import cva_score, otsu_threshold, pixel_difference
 from lcdicd_zoo.models.differencing.ssim import ssim_change
 from lcdicd_zoo.models.reference.registration import HomographyRegistration, to_uint8, warp_to_query
@@ -57,6 +58,22 @@ def test_batched_kernels_equal_the_per_pair_ones(masked: bool) -> None:
     ]
     for got, maps in cases:
         torch.testing.assert_close(got, torch.stack(maps), atol=2e-5, rtol=1e-5)
+
+
+def test_batched_pca_kmeans_equals_the_per_image_one() -> None:
+    """Celik's PCA-k-means per difference image, batched (float64 as the per-image path): the same
+    soft scores on a blob image with a random mask, an empty mask (0.5 everywhere), a full one and a
+    mask leaving a third uncovered, and without a mask; images stop iterating at different rounds."""
+    gen = torch.Generator().manual_seed(0)
+    d = torch.rand(4, 23, 31, generator=gen)
+    d[:, 7:11, 8:15] += 1.0
+    mask = torch.rand(4, 23, 31, generator=gen) > 0.1
+    mask[1], mask[2] = False, True
+    mask[3, :, :10] = False
+    for m in (mask, None):
+        want = torch.stack([pca_kmeans_score(d[i], None if m is None else m[i]) for i in range(4)])
+        torch.testing.assert_close(bat.pca_kmeans_score(d, m), want, atol=1e-6, rtol=1e-6)
+    assert torch.all(bat.pca_kmeans_score(d, mask)[1] == 0.5)
 
 
 def test_batched_otsu_equals_the_per_image_threshold() -> None:
@@ -118,7 +135,9 @@ def test_batched_detector_equals_the_per_pair_detector(
     references (and their uncovered pixels) included (SSIM's variances ``E[x²] − E[x]²`` cancel, so its
     rounding is ten times larger: 1.5e-4 seen on a map in [0, 2]). Not CVA: a magnitude that rounding
     moves across one of Otsu's bin edges can move the threshold far where the between-class variance
-    is flat (seen on the tiny world), so its batched kernels are compared on equal inputs above."""
+    is flat; nor PCA-k-means, whose 2-means a 1-ulp change of the magnitude can send to other clusters
+    (both seen on the tiny world): their batched kernels are compared on equal inputs above, where
+    PCA-k-means agrees exactly."""
     ctx = RunContext(cache_dir=str(tmp_path))
     reg = HomographyRegistration()
     per_pair = cls(_retrieval(), MinPooling(), registration=reg)

@@ -155,3 +155,88 @@ def ssim_change(
     vx, vy, cov = mxx - mx * mx, myy - my * my, mxy - mx * my
     s = ((2 * mx * my + c1) * (2 * cov + c2)) / ((mx * mx + my * my + c1) * (vx + vy + c2))
     return 1 - s.mean(dim=1)
+
+
+def pca_kmeans_score(
+    d: Tensor, mask: Tensor | None, block: int = 5, n_components: int = 3, iterations: int = 30
+) -> Tensor:
+    """:func:`~.pca_kmeans.pca_kmeans_score` of each difference image ``d`` (B, H, W), ``mask``
+    (B, H, W) or None, in float64 (the per-pair path's precision): per image, PCA of its wholly
+    covered blocks (all blocks when none is), every pixel's neighbourhood projected by one
+    convolution with the eigenvectors as kernels, 2-means on its covered pixels (Lloyd; an image stops
+    when its labels stop changing), the soft score. Eigenvectors' signs may differ from the per-pair
+    path's (a reflection of the feature space: the same clusters and distances)."""
+    b, h, w = d.shape
+    dd = d.to(torch.float64)
+    m = torch.ones_like(dd, dtype=torch.bool) if mask is None else mask.bool()
+    hb, wb = h // block, w // block
+    if hb == 0 or wb == 0:
+        raise ValueError(f"block {block} is larger than the {h}x{w} image")
+
+    # 1. PCA of the non-overlapping blocks, per image
+    def tiles_of(x: Tensor) -> Tensor:  # (B, H, W) -> (B, n_blocks, h²)
+        x = x[:, : hb * block, : wb * block].reshape(b, hb, block, wb, block).permute(0, 1, 3, 2, 4)
+        return x.reshape(b, hb * wb, block * block)
+
+    tiles = tiles_of(dd)
+    keep = tiles_of(m).all(dim=2)  # (B, n_blocks)
+    keep = torch.where(keep.any(dim=1, keepdim=True), keep, torch.ones_like(keep))
+    kw = keep.to(torch.float64)[..., None]
+    n = kw.sum(dim=1, keepdim=True).clamp_min(1)
+    mean = (tiles * kw).sum(dim=1, keepdim=True) / n  # (B, 1, h²)
+    centred = (tiles - mean) * kw
+    cov = centred.transpose(1, 2) @ centred / n  # (B, h², h²)
+    _, vectors = torch.linalg.eigh(cov)
+    vectors = vectors.flip(2)[:, :, :n_components]  # (B, h², S), leading first
+    # 2. every pixel's neighbourhood minus the block mean, projected: one convolution per image
+    lo, hi = block // 2, block - 1 - block // 2
+    padded = F.pad(dd[:, None], (lo, hi, lo, hi), mode="replicate")  # (B, 1, H + h - 1, W + h - 1)
+    kernels = vectors.transpose(1, 2).reshape(b * n_components, 1, block, block)
+    proj = F.conv2d(padded.reshape(1, b, *padded.shape[-2:]), kernels, groups=b)  # (1, B*S, H, W)
+    offset = (mean @ vectors).reshape(b, n_components, 1, 1)  # the block mean, projected
+    feats = (proj.reshape(b, n_components, h, w) - offset).reshape(b, n_components, h * w)  # (B, S, HW)
+    local = F.avg_pool2d(padded, block, stride=1).reshape(b, h * w)  # neighbourhood mean of d
+    cov_px = m.reshape(b, h * w)
+    cw = cov_px.to(torch.float64)
+    count = cw.sum(dim=1).clamp_min(1)
+    d_flat = dd.reshape(b, h * w)
+    d_mean = (d_flat * cw).sum(dim=1) / count
+    # 3. 2-means on the covered pixels, from "neighbourhood mean above the image's mean"
+    lab = (local > d_mean[:, None]) & cov_px  # True = cluster 1
+    overall = (feats * cw[:, None]).sum(dim=2) / count[:, None]  # (B, S)
+    centres = torch.stack([overall, overall], dim=1)  # (B, 2, S)
+    active = torch.ones(b, dtype=torch.bool)
+
+    def dist(c: Tensor, k: int) -> Tensor:  # (B, HW) distance to centre k; a sum over the S components
+        out = torch.zeros_like(d_flat)
+        for s_ in range(n_components):  # S (3) components, not pixels: each term one (B, HW) operation
+            out += (feats[:, s_] - c[:, k, s_, None]).square()
+        return out.sqrt()
+
+    def members(labels: Tensor) -> Tensor:  # (B, 2, HW) float: covered pixels of cluster 0 and 1
+        return torch.stack([~labels & cov_px, labels & cov_px], dim=1).to(torch.float64)
+
+    for _ in range(iterations):  # Lloyd's iterations (a handful), not a loop over pixels
+        ones = members(lab)
+        sizes = ones.sum(dim=2)  # (B, 2)
+        sums = ones @ feats.transpose(1, 2)  # (B, 2, S)
+        new = torch.where(sizes[..., None] > 0, sums / sizes.clamp_min(1)[..., None], centres)
+        new = torch.where(active[:, None, None], new, centres)
+        nxt = (dist(new, 1) < dist(new, 0)) & cov_px
+        centres = new
+        same = (nxt == lab).all(dim=1)
+        lab = torch.where(active[:, None] & ~same[:, None], nxt, lab)
+        active = active & ~same
+        if not bool(active.any()):
+            break
+    # 4. the changed cluster has the larger mean d; the soft score
+    ones = members(lab)
+    sizes = ones.sum(dim=2)
+    means = torch.where(sizes > 0, (ones * d_flat[:, None]).sum(dim=2) / sizes.clamp_min(1), -1.0)
+    changed = (means[:, 1] > means[:, 0])[:, None]  # (B, 1)
+    d0, d1 = dist(centres, 0), dist(centres, 1)
+    dc, du = torch.where(changed, d1, d0), torch.where(changed, d0, d1)
+    total = du + dc
+    score = torch.where(total > 0, du / total.clamp_min(1e-300), torch.full_like(total, 0.5))
+    score = torch.where(cov_px.any(dim=1, keepdim=True), score, torch.full_like(score, 0.5))
+    return score.reshape(b, h, w).to(d.dtype)

@@ -111,3 +111,7 @@ class PCAKMeansDetector(ReferenceDetector):
     def pair_loc(self, query: Tensor, reference: Tensor, covered: Tensor | None) -> Tensor:
         d = change_magnitude(query, reference, covered, self.normalize)
         return pca_kmeans_score(d, covered, self.block, self.n_components, self.iterations)
+
+    def batch_loc(self, query: Tensor, references: Tensor, covered: Tensor | None) -> Tensor:
+        d = bat.change_magnitude(query, references, covered, self.normalize)
+        return bat.pca_kmeans_score(d, covered, self.block, self.n_components, self.iterations)
