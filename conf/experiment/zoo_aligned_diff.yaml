@@ -5,6 +5,10 @@
 defaults:
   - override /data: synthetic      # the default synthetic benchmark
   - override /retrieval: lcd       # references found by LCD-ICD's NBNN (grid5, generic AE)
-  - override /registration: homography  # ORB + RANSAC, ECC refinement and fallback
+  - override /registration: fast  # ORB 500 + MAGSAC++, no ECC refinement (issue 22: SLAM frame rate); registration=homography for the card's earlier numbers
 
 methods: [aligned_diff]            # this card's method alone
+
+method:
+  aligned_diff:
+    batched: true                  # all references in one call (docs/architecture.md §6.10); batched=false for the card's earlier numbers

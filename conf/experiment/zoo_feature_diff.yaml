@@ -5,5 +5,6 @@
 defaults:
   - override /data: synthetic      # the default synthetic benchmark
   - override /retrieval: lcd       # references found by LCD-ICD's NBNN (grid5, generic AE)
+  - override /registration: fast   # ORB 500 + MAGSAC++, no ECC refinement (issue 22: SLAM frame rate); registration=homography for the card's earlier numbers
 
 methods: [feature_diff]            # this card's method alone

@@ -7,3 +7,7 @@ defaults:
   - override /retrieval: lcd       # references found by LCD-ICD's NBNN (grid5, generic AE)
 
 methods: [pixel_diff]              # this card's method alone
+
+method:
+  pixel_diff:
+    batched: true                  # all references in one call (docs/architecture.md §6.10); batched=false for the card's earlier numbers
