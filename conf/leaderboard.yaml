@@ -16,6 +16,9 @@ leaderboard:
   write_index: null          # rewrite <root>/README.md and <root>/leaderboard.png: null = only when the run's data is the cards' own benchmark
   write_cards: null          # rewrite every card's metafile Results (one per setting) and README results from these runs: null = as write_index
   reuse: null                # a previous leaderboard run's folder: the cards not in `cards` keep their rows from it (same protocol, seed and benchmark, checked), so one card can be rerun alone
+  retrieval_table:           # "retrieval x change detector": the reference-based cards rerun (simultaneous setting) with each retrieval option
+    options: null            # option name -> overrides, e.g. {ae_nbnn: ['feature=generic_ae'], place_net: ['feature=place_net', 'index=exact']} (quoted on the command line); null = no table
+    cards: null              # the detectors (columns): null = every card of this run whose method has a retrieval step
 
 eval:
   n_overlays: 2              # fewer overlays: each holds every card's LoC map

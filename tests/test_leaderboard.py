@@ -20,6 +20,7 @@ from lcdicd_zoo.zoo.leaderboard import (
     is_oracle,
     leaderboard_table,
     pareto_front,
+    retrieval_table,
     write_index,
 )
 
@@ -269,3 +270,56 @@ def test_front_of_a_run_leaves_oracles_out() -> None:
     assert front_of(metrics, (20, 0.5)) == {
         "oracle": False, "lcd_gt": False, "fast": True, "slow": True, "beaten": False
     }  # fmt: skip
+
+
+def test_retrieval_table_by_hand() -> None:
+    """Two options × two detectors: each cell is top-20 % at θ 0.5 / 0.25 of that run, LCD R@1 the
+    first detector's."""
+
+    def method(a: float, b: float, r1: float) -> dict:
+        return {"topx": {"accuracy": {"20": {"0.5": a, "0.25": b}}}, "lcd": {"recall_at": {"1": r1}}}
+
+    def run(*methods: dict) -> dict:
+        return {"methods": dict(zip(["pixel_diff", "cva"], methods, strict=True)),
+                "protocol": {"thresholds": [0.5, 0.25]},
+                "benchmark": {"name": "w", "n_queries": 3}}  # fmt: skip
+
+    table = retrieval_table({"ae": run(method(10, 20, 9.2), method(11, 21, 9.2)),
+                             "place": run(method(40, 60, 63.8), method(30, 50, 63.8))}, 20)  # fmt: skip
+    assert table.columns == ["retrieval", "LCD R@1", "pixel_diff", "cva"]
+    assert table.rows == [
+        ["ae", 9.2, "10.0 / 20.0", "11.0 / 21.0"],
+        ["place", 63.8, "40.0 / 60.0", "30.0 / 50.0"],
+    ]
+
+
+def test_leaderboard_writes_the_retrieval_table(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Tiny preset, 4 queries: with two retrieval options the reference-based card pixel_diff is rerun
+    with each (random, which retrieves nothing, is left out of the columns); the lcd option is the
+    card's own retrieval, so its cell is the main run's pixel_diff row, and global's LCD R@1 is its run's."""
+    from helpers import run_cli
+
+    out = tmp_path / "out"
+    code, text = run_cli(
+        ["leaderboard", f"leaderboard.root={ROOT / 'baselines'}", "leaderboard.cards=[random,pixel_diff]",
+         "leaderboard.settings=[simultaneous]", "data=synthetic_tiny", "eval.db_size=all",
+         "eval.max_queries=4", "eval.progress=false", "eval.n_overlays=0", "feature=thumbnail",
+         "leaderboard.write_index=false", "leaderboard.write_cards=false",
+         "leaderboard.retrieval_table.options={lcd: ['retrieval=lcd'], global: ['retrieval=global']}",
+         f"hydra.run.dir={out}"],
+        tmp_path, monkeypatch, cache=tmp_path / "cache",
+    )  # fmt: skip
+    assert code == 0, text[-3000:]
+    main = json.loads((out / "simultaneous" / "metrics.json").read_text())["methods"]["pixel_diff"]
+    runs = {o: json.loads((out / "retrieval" / o / "metrics.json").read_text()) for o in ("lcd", "global")}
+    assert all(list(r["methods"]) == ["pixel_diff"] for r in runs.values())
+    assert runs["lcd"]["methods"]["pixel_diff"]["topx"] == main["topx"]
+    table = (out / "retrieval_table.md").read_text()
+    acc = runs["global"]["methods"]["pixel_diff"]["topx"]["accuracy"]["20"]
+    r1 = runs["global"]["methods"]["pixel_diff"]["lcd"]["recall_at"]["1"]
+    row = next(line for line in table.splitlines() if line.startswith("| global"))
+    assert [c.strip() for c in row.strip("|").split("|")] == [
+        "global",
+        f"{r1:.1f}",
+        f"{acc['0.5']:.1f} / {acc['0.25']:.1f}",
+    ]

@@ -22,12 +22,22 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from lcdicd_zoo.commands.eval import run as run_eval
+from lcdicd_zoo.commands.preflight import one_line
 from lcdicd_zoo.configs import config_dir
+from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.run_metrics import write_metrics
 from lcdicd_zoo.schema import validate
+from lcdicd_zoo.tables import Table
 from lcdicd_zoo.zoo import Card, load_cards, update_card
-from lcdicd_zoo.zoo.leaderboard import leaderboard_table, plot_leaderboard, plot_pareto, write_index
+from lcdicd_zoo.zoo.leaderboard import (
+    leaderboard_table,
+    plot_leaderboard,
+    plot_pareto,
+    retrieval_table,
+    write_index,
+)
 
 
 def _key(override: str) -> str:
@@ -67,6 +77,110 @@ def card_methods(cards: list[Card], overrides: list[str]) -> dict[str, dict[str,
             )
         nodes[card.name] = OmegaConf.to_container(cfg.method[name], resolve=True)
     return nodes
+
+
+#: retrieval components that learn from the benchmark when no weights are given: the
+#: ``<model>.checkpoint`` key that gives them, what they learn from, and whether a benchmark has it
+LEARNED_RETRIEVAL = {
+    "lcdicd_zoo.models.place_net.feature.PlaceNetFeature": (
+        "model",
+        "train images of two places or more",
+        lambda bench: len({r.place for r in bench.by_role("train") if r.place is not None}) >= 2,
+    ),
+    "lcdicd_zoo.models.bow.feature.BowFeature": (
+        "vocabulary",
+        "train images",
+        lambda bench: bool(bench.by_role("train")),
+    ),
+    "lcdicd_zoo.models.proposal_net.proposal.DetectorProposals": (
+        "model",
+        "train object boxes or train pairs",
+        lambda bench: bool(bench.train_pairs) or any(a.change is None for a in bench.annotations),
+    ),
+}
+
+
+def retrieval_gaps(node: dict[str, Any], bench: Benchmark | None) -> list[str] | None:
+    """What a method config's retrieval step would learn from and ``bench`` lacks (``feature
+    PlaceNetFeature learns from train images of ...``); empty when it can run. ``bench`` None: None
+    when it has a part that learns from the benchmark (so the benchmark must be read), else empty."""
+    gaps: list[str] = []
+    retrieval = node.get("retrieval") or {}
+    for part in ("feature", "proposal"):
+        comp = retrieval.get(part) or {}
+        need = LEARNED_RETRIEVAL.get(str(comp.get("_target_")))
+        if need is None:
+            continue
+        key, what, has = need
+        given = (comp.get(key) or {}).get("checkpoint") if isinstance(comp.get(key), dict) else None
+        given = given or comp.get("weights")  # a detector proposal's own weights file
+        if not given and bench is None:
+            return None
+        if not given and not has(bench):
+            gaps.append(f"{part} {comp['_target_'].rsplit('.', 1)[-1]} learns from {what}, which it lacks")
+    return gaps
+
+
+def retrieval_nodes(cfg: DictConfig, cards: list[Card], overrides: list[str]) -> dict[str, dict[str, Any]]:
+    """``leaderboard.retrieval_table``: per option, the detector cards' method configs with its
+    overrides; every (card, option) is composed and checked against the benchmark before any run, so a
+    card that cannot use an option is refused in one line naming both and what is missing."""
+    table = cfg.leaderboard.retrieval_table
+    options = {str(k): [str(o) for o in v] for k, v in (table.options or {}).items()}
+    if not options:
+        return {}
+    names = list(table.cards) if table.cards is not None else None
+    chosen = [c for c in cards if names is None or c.name in names]
+    missing = sorted(set(names or ()) - {c.name for c in cards})
+    if missing:
+        raise ConfigError(f"leaderboard.retrieval_table.cards: {missing} are not among this run's cards")
+    out: dict[str, dict[str, Any]] = {}
+    for option, extra in options.items():
+        try:
+            nodes = card_methods(chosen, [*overrides, *extra])
+        except Exception as exc:  # a composition error: one line naming the option
+            raise ConfigError(f"leaderboard.retrieval_table.options.{option}: {one_line(exc)}") from None
+        for card, node in list(nodes.items()):
+            if "retrieval" in node:
+                continue
+            if names is None:  # by default only the cards that retrieve references are columns
+                del nodes[card]
+                continue
+            raise ConfigError(
+                f"leaderboard.retrieval_table: card {card} cannot use option {option}: its method has no "
+                "retrieval step (it does not compare the query with retrieved references)"
+            )
+        if not nodes:
+            raise ConfigError("leaderboard.retrieval_table: none of this run's cards has a retrieval step")
+        out[option] = nodes
+    learned = [n for nodes in out.values() for n in nodes.values() if retrieval_gaps(n, None) is None]
+    if learned:  # only then is the benchmark read: what the learned parts would learn from
+        bench, _ = load_from_config(cfg.data, progress=False, on_mismatch=str(cfg.cache_on_mismatch))
+        for option, nodes in out.items():
+            for card, node in nodes.items():
+                gaps = retrieval_gaps(node, bench)
+                if gaps:
+                    raise ConfigError(
+                        f"leaderboard.retrieval_table: card {card} cannot use option {option} "
+                        f"({' '.join(options[option])}): its {'; '.join(gaps)} ({bench.root})"
+                    )
+    return out
+
+
+def run_retrieval_table(cfg: DictConfig, per_option: dict[str, dict[str, Any]], out: Path, x: float) -> Table:
+    """One simultaneous eval per retrieval option (``<out>/retrieval/<option>/``), then the table."""
+    runs = {}
+    for option, nodes in per_option.items():
+        run_cfg = cfg.copy()
+        with open_dict(run_cfg):
+            run_cfg.method = nodes
+            run_cfg.methods = list(nodes)
+            run_cfg.eval.setting = "simultaneous"
+            run_cfg.output_dir = str(out / "retrieval" / option)
+        runs[option] = run_eval(run_cfg)
+    table = retrieval_table(runs, x)
+    (out / "retrieval_table.md").write_text(table.to_markdown() + "\n", encoding="utf-8")
+    return table
 
 
 def should_write(flag: bool | None, cfg: DictConfig, cards: list[Card]) -> bool:
@@ -138,6 +252,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     )  # the table's rows: every card when rows are reused
     settings, sort_by = list(lb.settings), [float(v) for v in lb.sort_by]
     nodes = card_methods(cards, run_overrides())
+    per_option = retrieval_nodes(cfg, cards, run_overrides())  # checked before any card runs
     out = Path(cfg.output_dir)
     runs: dict[str, dict[str, Any]] = {}
     for setting in settings:
@@ -165,6 +280,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     plot_pareto(runs, sort_by, out / "pareto.png")  # accuracy against ms per query, the front drawn
     for t in tables:
         print(t.to_markdown(), end="\n\n")
+    if per_option:
+        print(run_retrieval_table(cfg, per_option, out, sort_by[0]).to_markdown(), end="\n\n")
     if should_write(cfg.leaderboard.write_index, cfg, cards):
         shutil.copyfile(figure, root / "leaderboard.png")
         env = next(iter(runs.values()))["environment"]

@@ -7,7 +7,7 @@ refused config writes nothing), and each command's ``run(cfg)`` validates it aga
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -340,6 +340,21 @@ SETTINGS = ("simultaneous", "gt_viewpoint")
 
 
 @dataclass
+class RetrievalTableKeys:
+    """``leaderboard.retrieval_table.*``: retrieval options (name -> overrides) and the detector cards."""
+
+    options: dict | None
+    cards: Annotated[list[str], Len(1)] | None
+
+    @staticmethod
+    def check_node(node: Any, key: str) -> None:
+        for name, overrides in (node["options"] or {}).items():
+            listed = isinstance(overrides, Sequence) and not isinstance(overrides, str)
+            if not listed or not all(isinstance(o, str) for o in overrides):
+                raise ConfigError(f"{key}.options.{name}: expected a list of overrides, got {overrides!r}")
+
+
+@dataclass
 class LeaderboardKeys:
     """``leaderboard.*`` in ``conf/leaderboard.yaml``."""
 
@@ -350,6 +365,7 @@ class LeaderboardKeys:
     write_index: bool | None
     write_cards: bool | None
     reuse: Annotated[str, EXISTING_FOLDER] | None
+    retrieval_table: RetrievalTableKeys
 
     @staticmethod
     def check_node(node: Any, key: str) -> None:

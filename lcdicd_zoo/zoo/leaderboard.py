@@ -171,6 +171,30 @@ def plot_leaderboard(runs: Mapping[str, Mapping[str, Any]], sort_by: Sequence[fl
     return path
 
 
+def retrieval_table(runs: Mapping[str, Mapping[str, Any]], x: float) -> Table:
+    """ "Retrieval × change detector": one row per retrieval option (``runs``: option -> the
+    simultaneous ``metrics.json`` of the reference-based cards with it), its LCD R@1 (the first
+    card's: the cards share the option's retrieval), then per card top-``x`` % at every θ ("a / b")."""
+    first = next(iter(runs.values()))
+    names = list(first["methods"])
+    thresholds = [_key(t) for t in first["protocol"]["thresholds"]]
+    theta = " / ".join(f"θ {100 * float(t):g}%" for t in thresholds)
+    table = Table(
+        f"retrieval × change detector — top-{_key(x)}% accuracy [%] at {theta}, simultaneous setting, "
+        f"{first['benchmark']['name']} ({first['benchmark']['n_queries']} queries)",
+        ["retrieval", "LCD R@1", *names],
+        digits=1,
+    )
+    for option, metrics in runs.items():
+        lcd = metrics["methods"][names[0]].get("lcd")
+        cells = []
+        for n in names:
+            acc = metrics["methods"][n]["topx"]["accuracy"][_key(x)]
+            cells.append(" / ".join(f"{float(acc[t]):.1f}" for t in thresholds))
+        table.rows.append([option, float(lcd["recall_at"]["1"]) if lcd else "-", *cells])
+    return table
+
+
 def plot_pareto(runs: Mapping[str, Mapping[str, Any]], sort_by: Sequence[float], path: Path) -> Path:
     """One panel per setting: top-X at ``sort_by`` against ms per query (log axis), every card a
     labelled point, the Pareto front (:func:`front_of`) a step line through its cards, oracles hollow."""
