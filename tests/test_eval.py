@@ -174,3 +174,21 @@ def test_oracle_is_perfect_once_the_cut_holds_every_box(tiny_benchmark) -> None:
         if x >= need + 1:
             assert res.accuracy[x][0.5] == 100.0 and res.accuracy[x][0.25] == 100.0
     assert any(x >= need + 1 for x in settings.fractions), f"tiny boxes cover {need:.1f}% of cells"
+
+
+def test_eval_threads_sets_torch_and_opencv_threads() -> None:
+    """``eval.threads=1``: one torch and one OpenCV thread for the run; 0 leaves both as they were."""
+    import cv2
+
+    from lcdicd_zoo.commands.eval import set_threads
+
+    torch_before, cv_before = torch.get_num_threads(), cv2.getNumThreads()
+    try:
+        set_threads(0)
+        assert (torch.get_num_threads(), cv2.getNumThreads()) == (torch_before, cv_before)
+        set_threads(1)
+        assert (torch.get_num_threads(), cv2.getNumThreads()) == (1, 1)
+    finally:
+        torch.set_num_threads(torch_before)
+        cv2.setNumThreads(cv_before)
+    assert compose("eval", ["eval.threads=1"]).eval.threads == 1 and compose("eval").eval.threads == 0
