@@ -10,7 +10,7 @@ defaults:
   - override /proposal: grid5
   - override /feature: generic_ae
   - override /index: dense
-  - override /registration: fast  # ORB 500 + MAGSAC++, no ECC (issue 22: SLAM frame rate); registration=homography for the card's earlier numbers
+  - override /registration: homography  # ORB + RANSAC, ECC refinement and fallback (registration=fast: ORB 500 + MAGSAC++, no ECC; not yet checked on the full benchmark)
 
 methods: [aligned_diff]            # this card's method alone
 

@@ -10,6 +10,5 @@ defaults:
   - override /proposal: grid5
   - override /feature: generic_ae
   - override /index: dense
-  - override /registration: fast   # ORB 500 + MAGSAC++, no ECC (issue 22: SLAM frame rate); registration=homography for the card's earlier numbers
 
 methods: [feature_diff]            # this card's method alone

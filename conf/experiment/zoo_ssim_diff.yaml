@@ -10,7 +10,6 @@ defaults:
   - override /proposal: grid5
   - override /feature: generic_ae
   - override /index: dense
-  - override /registration: fast   # ORB 500 + MAGSAC++, no ECC (issue 22: SLAM frame rate); registration=homography for the card's earlier numbers
 
 methods: [ssim_diff]               # this card's method alone
 
