@@ -10,10 +10,6 @@ defaults:
   - override /proposal: grid5
   - override /feature: generic_ae
   - override /index: dense
-  - override /registration: homography  # ORB + RANSAC, ECC refinement and fallback (registration=fast: ORB 500 + MAGSAC++, no ECC; not yet checked on the full benchmark)
+  - override /registration: homography  # ORB + RANSAC, ECC refinement and fallback (registration=fast: 57.1 against 65.3 top-20 % GT viewpoint, README)
 
 methods: [aligned_diff]            # this card's method alone
-
-method:
-  aligned_diff:
-    batched: true                  # all references in one call (docs/architecture.md §6.10); batched=false for the card's earlier numbers

@@ -12,7 +12,3 @@ defaults:
   - override /index: dense
 
 methods: [cva]                     # this card's method alone
-
-method:
-  cva:
-    batched: true                  # all references in one call (docs/architecture.md §6.10); batched=false for the card's earlier numbers

@@ -12,7 +12,3 @@ defaults:
   - override /index: dense
 
 methods: [ssim_diff]               # this card's method alone
-
-method:
-  ssim_diff:
-    batched: true                  # all references in one call (docs/architecture.md §6.10); batched=false for the card's earlier numbers
