@@ -10,9 +10,19 @@ import sys
 from pathlib import Path
 
 import pytest
+import torch
 
 from lcdicd_zoo.zoo import load_cards
-from lcdicd_zoo.zoo.leaderboard import INDEX_END, INDEX_START, leaderboard_table, write_index
+from lcdicd_zoo.zoo.leaderboard import (
+    INDEX_END,
+    INDEX_START,
+    front_of,
+    is_oracle,
+    leaderboard_table,
+    pareto_front,
+    retrieval_table,
+    write_index,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -69,7 +79,12 @@ def test_leaderboard_runs_cards_together_in_both_settings(tmp_path: Path) -> Non
         "simultaneous setting" in text
         and "gt_viewpoint setting" in text
         and (out / "leaderboard.png").stat().st_size
+        and (out / "pareto.png").stat().st_size
     )
+    column = sim.columns.index("on the front")
+    on = {r[0]: r[column] for r in sim.rows}
+    assert on["[oracle](oracle/README.md)"] == ""  # an oracle is never on the front
+    assert "yes" in on.values() and set(on.values()) <= {"yes", ""}
     index = write_index(root, tables, "leaderboard.png", "Command: test")
     written = index.read_text()
     assert written.count(INDEX_START) == 1 and written.count(INDEX_END) == 1
@@ -337,3 +352,109 @@ def test_cross_domain_trains_the_learned_parts_on_another_benchmark(real_pairs: 
     assert alone.returncode == 0, alone.stderr[-3000:]
     refused = json.loads((tmp_path / "alone" / "gt_viewpoint" / "metrics.json").read_text())["refused"]
     assert "has no 'train' images to learn from" in refused["lcdicd"]
+
+
+def _naive_front(ms: list[float], acc: list[float], ok: list[bool]) -> list[bool]:
+    """The definition, pair by pair: eligible and no eligible other point no worse on both axes and
+    better on one."""
+    n = len(ms)
+    return [
+        ok[i]
+        and not any(
+            ok[j] and ms[j] <= ms[i] and acc[j] >= acc[i] and (ms[j] < ms[i] or acc[j] > acc[i])
+            for j in range(n)
+        )
+        for i in range(n)
+    ]
+
+
+def test_pareto_front_by_hand() -> None:
+    """(ms, top-X): a (10, 50), b (20, 40), c (5, 30), d (100, 60), e (10, 50), f (1, 100) an oracle,
+    h (50, 60). b is beaten by a (faster and better), d by h (faster, as good); a and e are equal, so
+    both stay; c is the fastest eligible, h the best; f is not eligible and beats no one."""
+    ms = [10.0, 20.0, 5.0, 100.0, 10.0, 1.0, 50.0]
+    acc = [50.0, 40.0, 30.0, 60.0, 50.0, 100.0, 60.0]
+    ok = [True, True, True, True, True, False, True]
+    want = [True, False, True, False, True, False, True]
+    assert pareto_front(ms, acc, ok) == want == _naive_front(ms, acc, ok)
+    assert pareto_front([3.0], [0.0]) == [True]
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(20):  # random clouds with ties, against the definition
+        m = torch.randint(1, 6, (9,), generator=gen).double().tolist()
+        a = torch.randint(0, 5, (9,), generator=gen).double().tolist()
+        k = (torch.rand(9, generator=gen) > 0.2).tolist()
+        assert pareto_front(m, a, k) == _naive_front(m, a, k)
+
+
+def test_front_of_a_run_leaves_oracles_out() -> None:
+    """From a metrics dict: the oracle (by its class, or an LCD-ICD with proposal=gt) is off the front
+    and does not push the others off it; the rest as the hand rule says."""
+
+    def method(ms: float, acc: float) -> dict:
+        return {"timings": {"predict_ms_per_query": ms}, "topx": {"accuracy": {"20": {"0.5": acc}}}}
+
+    gt = {"_target_": "lcdicd_zoo.models.lcdicd.detector.LCDICDDetector",
+          "proposal": {"_target_": "lcdicd_zoo.proposals.gt.GTProposals"}}  # fmt: skip
+    metrics = {
+        "methods": {"oracle": method(1, 100), "lcd_gt": method(2, 90), "fast": method(5, 20),
+                    "slow": method(900, 40), "beaten": method(950, 30)},
+        "config": {"method": {"oracle": {"_target_": "lcdicd_zoo.models.sanity.detector.OracleDetector"},
+                              "lcd_gt": gt, "fast": {"_target_": "x.Fast"}}},
+    }  # fmt: skip
+    assert is_oracle(gt) and not is_oracle({"_target_": "x.Fast"}) and not is_oracle(None)
+    assert front_of(metrics, (20, 0.5)) == {
+        "oracle": False, "lcd_gt": False, "fast": True, "slow": True, "beaten": False
+    }  # fmt: skip
+
+
+def test_retrieval_table_by_hand() -> None:
+    """Two options × two detectors: each cell is top-20 % at θ 0.5 / 0.25 of that run, LCD R@1 the
+    first detector's."""
+
+    def method(a: float, b: float, r1: float) -> dict:
+        return {"topx": {"accuracy": {"20": {"0.5": a, "0.25": b}}}, "lcd": {"recall_at": {"1": r1}}}
+
+    def run(*methods: dict) -> dict:
+        return {"methods": dict(zip(["pixel_diff", "cva"], methods, strict=True)),
+                "protocol": {"thresholds": [0.5, 0.25]},
+                "benchmark": {"name": "w", "n_queries": 3}}  # fmt: skip
+
+    table = retrieval_table({"ae": run(method(10, 20, 9.2), method(11, 21, 9.2)),
+                             "place": run(method(40, 60, 63.8), method(30, 50, 63.8))}, 20)  # fmt: skip
+    assert table.columns == ["retrieval", "LCD R@1", "pixel_diff", "cva"]
+    assert table.rows == [
+        ["ae", 9.2, "10.0 / 20.0", "11.0 / 21.0"],
+        ["place", 63.8, "40.0 / 60.0", "30.0 / 50.0"],
+    ]
+
+
+def test_leaderboard_writes_the_retrieval_table(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Tiny preset, 4 queries: with two retrieval options the reference-based card pixel_diff is rerun
+    with each (random, which retrieves nothing, is left out of the columns); the lcd option is the
+    card's own retrieval, so its cell is the main run's pixel_diff row, and global's LCD R@1 is its run's."""
+    from helpers import run_cli
+
+    out = tmp_path / "out"
+    code, text = run_cli(
+        ["leaderboard", f"leaderboard.root={ROOT / 'baselines'}", "leaderboard.cards=[random,pixel_diff]",
+         "leaderboard.settings=[simultaneous]", "data=synthetic_tiny", "eval.db_size=all",
+         "eval.max_queries=4", "eval.progress=false", "eval.n_overlays=0", "feature=thumbnail",
+         "leaderboard.write_index=false", "leaderboard.write_cards=false",
+         "leaderboard.retrieval_table.options={lcd: ['retrieval=lcd'], global: ['retrieval=global']}",
+         f"hydra.run.dir={out}"],
+        tmp_path, monkeypatch, cache=tmp_path / "cache",
+    )  # fmt: skip
+    assert code == 0, text[-3000:]
+    main = json.loads((out / "simultaneous" / "metrics.json").read_text())["methods"]["pixel_diff"]
+    runs = {o: json.loads((out / "retrieval" / o / "metrics.json").read_text()) for o in ("lcd", "global")}
+    assert all(list(r["methods"]) == ["pixel_diff"] for r in runs.values())
+    assert runs["lcd"]["methods"]["pixel_diff"]["topx"] == main["topx"]
+    table = (out / "retrieval_table.md").read_text()
+    acc = runs["global"]["methods"]["pixel_diff"]["topx"]["accuracy"]["20"]
+    r1 = runs["global"]["methods"]["pixel_diff"]["lcd"]["recall_at"]["1"]
+    row = next(line for line in table.splitlines() if line.startswith("| global"))
+    assert [c.strip() for c in row.strip("|").split("|")] == [
+        "global",
+        f"{r1:.1f}",
+        f"{acc['0.5']:.1f} / {acc['0.25']:.1f}",
+    ]
