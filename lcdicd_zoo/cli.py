@@ -237,18 +237,39 @@ def convert_overrides(rest: Sequence[str]) -> list[str]:
 
 def predict_overrides(rest: Sequence[str]) -> list[str]:
     """``predict +experiment=zoo_<card> ...``: the card's method (its experiment's ``methods[0]``) as
-    ``method=<name>``, unless the command line names one (predict runs one method; eval a list)."""
+    ``method=<name>``, unless the command line names one (predict runs one method; eval a list).
+    The card's own settings of its method (eval's layout, ``method.<name>.<key>``) become
+    ``method.<key>`` of predict's one method node when that method runs, and are dropped otherwise."""
     import yaml
 
     rest = list(rest)
     experiments = [a.split("=", 1)[1] for a in rest if a.lstrip("+").startswith("experiment=")]
-    if not experiments or any(a.lstrip("+~").split("=")[0] == "method" for a in rest):
+    if not experiments:
         return rest
     path = config_dir() / "experiment" / f"{experiments[-1]}.yaml"
     if not path.is_file():
         return rest  # Hydra names the missing option
-    methods = (yaml.safe_load(path.read_text(encoding="utf-8")) or {}).get("methods") or []
-    return [*rest, f"method={methods[0]}"] if methods else rest
+    card = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    methods = card.get("methods") or []
+    if not methods:
+        return rest
+    named = [a.split("=", 1)[1] for a in rest if a.lstrip("+~").split("=")[0] == "method" and "=" in a]
+    runs = named[-1] if named else methods[0]
+    own = (card.get("method") or {}).get(methods[0]) or {}
+    extra = [] if named else [f"method={runs}"]
+    if own:
+        extra.append(f"~method.{methods[0]}")
+    if runs == methods[0]:
+        extra += [f"method.{k}={_override_value(v)}" for k, v in own.items()]
+    at = max(i for i, a in enumerate(rest) if a.lstrip("+").startswith("experiment=")) + 1
+    return [*rest[:at], *extra, *rest[at:]]  # beside the experiment: before any flag (``--cfg job``)
+
+
+def _override_value(value: object) -> str:
+    """A YAML value as a Hydra override's right-hand side (flow style: ``true``, ``[1, 2]``, ``'a b'``)."""
+    import yaml
+
+    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
 
 
 def run_command(name: str, overrides: Sequence[str]) -> None:

@@ -409,7 +409,7 @@ CASES = [
          ["leaderboard", f"leaderboard.root={BASELINES}", "data=folder", "data.root={bench}", "eval.db_size=all",
           "leaderboard.cards=[pixel_diff]", "leaderboard.retrieval_table.options={{place: ['feature=place_net']}}"],
          "leaderboard.retrieval_table: card pixel_diff cannot use option place (feature=place_net): its feature "
-         "PlaceNetFeature learns from train images of two places or more, which it lacks ({bench})",
+         "PlaceNetFeature learns from train images of a place seen twice, or train pairs, which it lacks ({bench})",
          setup=_bad_folder(lambda d, root: None)),
     Case("leaderboard retrieval option for a card without retrieval",
          ["leaderboard", f"leaderboard.root={BASELINES}", "leaderboard.cards=[random]",

@@ -105,14 +105,18 @@ def test_oracle_is_refused(tmp_path: Path) -> None:
 
 def test_a_card_experiment_picks_predicts_method() -> None:
     """``+experiment=zoo_<card>`` adds ``method=<its experiment's first method>`` (lcdicd_best runs
-    lcdicd), unless the command line names a method; other commands' overrides are not touched."""
+    lcdicd), unless the command line names a method; the pixel_diff card's ``method.pixel_diff.batched``
+    becomes ``method.batched``; overrides without an experiment are not touched."""
     from lcdicd_zoo.cli import predict_overrides
 
-    assert predict_overrides(["+experiment=zoo_lcdicd_best", "query=q"]) == [
-        "+experiment=zoo_lcdicd_best", "query=q", "method=lcdicd"]  # fmt: skip
-    assert predict_overrides(["+experiment=zoo_pixel_diff"])[-1] == "method=pixel_diff"
+    assert predict_overrides(["+experiment=zoo_lcdicd_best", "query=q", "--cfg", "job"]) == [
+        "+experiment=zoo_lcdicd_best", "method=lcdicd", "query=q", "--cfg", "job"]  # fmt: skip
+    # the card's settings of its method move to predict's one method node, or go with another method
+    assert predict_overrides(["+experiment=zoo_pixel_diff"]) == [
+        "+experiment=zoo_pixel_diff", "method=pixel_diff", "~method.pixel_diff",
+        "method.batched=true"]  # fmt: skip
     assert predict_overrides(["+experiment=zoo_pixel_diff", "method=random"]) == [
-        "+experiment=zoo_pixel_diff", "method=random"]  # fmt: skip
+        "+experiment=zoo_pixel_diff", "~method.pixel_diff", "method=random"]  # fmt: skip
     assert predict_overrides(["query=q"]) == ["query=q"]
 
 

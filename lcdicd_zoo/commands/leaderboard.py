@@ -29,8 +29,9 @@ from lcdicd_zoo.commands.preflight import one_line
 from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import load_from_config
-from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.evaluation.run_metrics import write_metrics
+from lcdicd_zoo.models.place_net.crops import place_groups
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.tables import Table
 from lcdicd_zoo.zoo import Card, load_cards, update_card
@@ -107,6 +108,7 @@ def add_refused_rows(
         config = f"`{card.model['Config']}`; " if card is not None else ""
         label = f"[{name}]({name}/README.md)" if links else name
         table.rows.append([label, *["-"] * (len(table.columns) - 2), f"{config}{why}"])
+    return table
 
 
 #: retrieval components that learn from the benchmark when no weights are given: the
@@ -114,8 +116,8 @@ def add_refused_rows(
 LEARNED_RETRIEVAL = {
     "lcdicd_zoo.models.place_net.feature.PlaceNetFeature": (
         "model",
-        "train images of two places or more",
-        lambda bench: len({r.place for r in bench.by_role("train") if r.place is not None}) >= 2,
+        "train images of a place seen twice, or train pairs",
+        lambda bench: _gives_places(bench),
     ),
     "lcdicd_zoo.models.bow.feature.BowFeature": (
         "vocabulary",
@@ -128,6 +130,15 @@ LEARNED_RETRIEVAL = {
         lambda bench: bool(bench.train_pairs) or any(a.change is None for a in bench.annotations),
     ),
 }
+
+
+def _gives_places(bench: Benchmark) -> bool:
+    """Whether place_net can learn from ``bench`` (its own check: repeated train places or train pairs)."""
+    try:
+        place_groups(bench)
+    except UserError:
+        return False
+    return True
 
 
 def retrieval_gaps(node: dict[str, Any], bench: Benchmark | None) -> list[str] | None:
