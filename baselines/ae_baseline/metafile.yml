@@ -12,11 +12,11 @@ Models:
   In Collection: ae_baseline
   Config: conf/experiment/zoo_ae_baseline.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 404.5
-    Prepare time (s): 361.23
-    Predict time (ms/query): 143.67
-    Command: python -m lcdicd_zoo leaderboard trainer.enable_progress_bar=false
+    Hardware: 2 x AMD EPYC
+    Run time (s): 12.5
+    Prepare time (s): 0.18
+    Predict time (ms/query): 19.51
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -31,16 +31,16 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 5.042
-      top-5% cov>=25%: 15.7563
+      top-5% cov>=50%: 5.2521
+      top-5% cov>=25%: 15.5462
       top-10% cov>=50%: 14.7059
-      top-10% cov>=25%: 27.3109
+      top-10% cov>=25%: 26.8908
       top-15% cov>=50%: 19.958
-      top-15% cov>=25%: 38.8655
-      top-20% cov>=50%: 27.1008
-      top-20% cov>=25%: 47.0588
-      pixel AUROC: 0.5454
-      pixel AP: 0.0998
+      top-15% cov>=25%: 38.6555
+      top-20% cov>=50%: 26.6807
+      top-20% cov>=25%: 47.6891
+      pixel AUROC: 0.5458
+      pixel AP: 0.0999
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:
@@ -51,12 +51,12 @@ Models:
       mode: coverage
     Metrics:
       top-5% cov>=50%: 5.2521
-      top-5% cov>=25%: 15.5462
+      top-5% cov>=25%: 15.3361
       top-10% cov>=50%: 12.605
-      top-10% cov>=25%: 25.6303
-      top-15% cov>=50%: 19.958
-      top-15% cov>=25%: 34.4538
-      top-20% cov>=50%: 25.6303
-      top-20% cov>=25%: 44.7479
+      top-10% cov>=25%: 25.4202
+      top-15% cov>=50%: 19.5378
+      top-15% cov>=25%: 34.6639
+      top-20% cov>=50%: 26.6807
+      top-20% cov>=25%: 44.1176
       pixel AUROC: 0.5355
-      pixel AP: 0.0942
+      pixel AP: 0.0941

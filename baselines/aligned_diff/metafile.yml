@@ -10,11 +10,11 @@ Models:
   In Collection: aligned_diff
   Config: conf/experiment/zoo_aligned_diff.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 419.0
-    Prepare time (s): 0.04
-    Predict time (ms/query): 1635.82
-    Command: python -m lcdicd_zoo leaderboard
+    Hardware: 2 x AMD EPYC
+    Run time (s): 188.1
+    Prepare time (s): 0.05
+    Predict time (ms/query): 722.88
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -29,19 +29,19 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 13.8655
-      top-5% cov>=25%: 28.5714
-      top-10% cov>=50%: 23.9496
-      top-10% cov>=25%: 40.7563
-      top-15% cov>=50%: 32.9832
-      top-15% cov>=25%: 50.6303
+      top-5% cov>=50%: 13.4454
+      top-5% cov>=25%: 28.7815
+      top-10% cov>=50%: 23.5294
+      top-10% cov>=25%: 40.3361
+      top-15% cov>=50%: 32.563
+      top-15% cov>=25%: 50.0
       top-20% cov>=50%: 37.8151
       top-20% cov>=25%: 56.5126
       LCD recall@1: 9.1667
       LCD recall@5: 17.0833
       LCD recall@10: 24.1667
-      pixel AUROC: 0.548
-      pixel AP: 0.127
+      pixel AUROC: 0.5477
+      pixel AP: 0.1277
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:

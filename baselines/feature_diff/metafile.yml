@@ -11,11 +11,11 @@ Models:
   In Collection: feature_diff
   Config: conf/experiment/zoo_feature_diff.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 203.3
+    Hardware: 2 x AMD EPYC
+    Run time (s): 142.7
     Prepare time (s): 0.05
-    Predict time (ms/query): 765.0
-    Command: python -m lcdicd_zoo leaderboard
+    Predict time (ms/query): 539.95
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -32,17 +32,17 @@ Models:
     Metrics:
       top-5% cov>=50%: 6.9328
       top-5% cov>=25%: 16.3866
-      top-10% cov>=50%: 12.605
+      top-10% cov>=50%: 12.8151
       top-10% cov>=25%: 28.3613
-      top-15% cov>=50%: 20.3782
-      top-15% cov>=25%: 38.6555
+      top-15% cov>=50%: 20.7983
+      top-15% cov>=25%: 38.2353
       top-20% cov>=50%: 27.521
-      top-20% cov>=25%: 46.0084
+      top-20% cov>=25%: 46.2185
       LCD recall@1: 9.1667
       LCD recall@5: 17.0833
       LCD recall@10: 24.1667
-      pixel AUROC: 0.5458
-      pixel AP: 0.1097
+      pixel AUROC: 0.5452
+      pixel AP: 0.1101
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:
@@ -52,13 +52,13 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 4.2017
-      top-5% cov>=25%: 12.605
-      top-10% cov>=50%: 10.9244
-      top-10% cov>=25%: 27.3109
+      top-5% cov>=50%: 3.7815
+      top-5% cov>=25%: 12.395
+      top-10% cov>=50%: 10.7143
+      top-10% cov>=25%: 28.3613
       top-15% cov>=50%: 20.3782
-      top-15% cov>=25%: 42.2269
-      top-20% cov>=50%: 29.2017
-      top-20% cov>=25%: 52.3109
-      pixel AUROC: 0.5699
-      pixel AP: 0.0994
+      top-15% cov>=25%: 43.4874
+      top-20% cov>=50%: 29.8319
+      top-20% cov>=25%: 52.9412
+      pixel AUROC: 0.5705
+      pixel AP: 0.0996

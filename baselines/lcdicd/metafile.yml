@@ -13,11 +13,11 @@ Models:
   In Collection: lcdicd
   Config: conf/experiment/zoo_lcdicd.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 73.4
-    Prepare time (s): 0.08
-    Predict time (ms/query): 208.87
-    Command: python -m lcdicd_zoo leaderboard
+    Hardware: 2 x AMD EPYC
+    Run time (s): 19.3
+    Prepare time (s): 0.04
+    Predict time (ms/query): 36.7
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -32,19 +32,19 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 5.2521
-      top-5% cov>=25%: 6.9328
+      top-5% cov>=50%: 5.4622
+      top-5% cov>=25%: 7.3529
       top-10% cov>=50%: 11.5546
       top-10% cov>=25%: 15.1261
-      top-15% cov>=50%: 18.0672
-      top-15% cov>=25%: 22.6891
+      top-15% cov>=50%: 18.6975
+      top-15% cov>=25%: 23.3193
       top-20% cov>=50%: 26.0504
-      top-20% cov>=25%: 30.8824
+      top-20% cov>=25%: 30.4622
       LCD recall@1: 9.1667
       LCD recall@5: 17.0833
       LCD recall@10: 24.1667
-      pixel AUROC: 0.5182
-      pixel AP: 0.0828
+      pixel AUROC: 0.5138
+      pixel AP: 0.0821
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:
@@ -62,5 +62,5 @@ Models:
       top-15% cov>=25%: 12.1849
       top-20% cov>=50%: 16.3866
       top-20% cov>=25%: 17.0168
-      pixel AUROC: 0.4996
-      pixel AP: 0.08
+      pixel AUROC: 0.5
+      pixel AP: 0.0799

@@ -15,11 +15,11 @@ Models:
   In Collection: lcdicd_best
   Config: conf/experiment/zoo_lcdicd_best.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 13.6
+    Hardware: 2 x AMD EPYC
+    Run time (s): 19.8
     Prepare time (s): 0.06
-    Predict time (ms/query): 22.3
-    Command: python -m lcdicd_zoo leaderboard
+    Predict time (ms/query): 31.16
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -35,18 +35,18 @@ Models:
       mode: coverage
     Metrics:
       top-5% cov>=50%: 9.0336
-      top-5% cov>=25%: 18.2773
-      top-10% cov>=50%: 18.0672
-      top-10% cov>=25%: 31.7227
-      top-15% cov>=50%: 28.9916
-      top-15% cov>=25%: 42.0168
-      top-20% cov>=50%: 37.8151
-      top-20% cov>=25%: 52.1008
-      LCD recall@1: 54.1667
-      LCD recall@5: 79.1667
-      LCD recall@10: 87.9167
-      pixel AUROC: 0.6408
-      pixel AP: 0.13
+      top-5% cov>=25%: 15.3361
+      top-10% cov>=50%: 17.437
+      top-10% cov>=25%: 29.2017
+      top-15% cov>=50%: 28.5714
+      top-15% cov>=25%: 44.1176
+      top-20% cov>=50%: 37.1849
+      top-20% cov>=25%: 52.7311
+      LCD recall@1: 49.1667
+      LCD recall@5: 77.9167
+      LCD recall@10: 85.8333
+      pixel AUROC: 0.6474
+      pixel AP: 0.1285
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:
@@ -57,12 +57,12 @@ Models:
       mode: coverage
     Metrics:
       top-5% cov>=50%: 6.9328
-      top-5% cov>=25%: 14.0756
-      top-10% cov>=50%: 14.7059
-      top-10% cov>=25%: 25.2101
-      top-15% cov>=50%: 24.7899
-      top-15% cov>=25%: 36.5546
-      top-20% cov>=50%: 33.6134
-      top-20% cov>=25%: 46.2185
-      pixel AUROC: 0.6439
-      pixel AP: 0.1312
+      top-5% cov>=25%: 11.7647
+      top-10% cov>=50%: 18.0672
+      top-10% cov>=25%: 25.6303
+      top-15% cov>=50%: 27.7311
+      top-15% cov>=25%: 35.7143
+      top-20% cov>=50%: 34.8739
+      top-20% cov>=25%: 43.0672
+      pixel AUROC: 0.6499
+      pixel AP: 0.1348

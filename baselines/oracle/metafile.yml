@@ -8,11 +8,11 @@ Models:
   In Collection: sanity
   Config: conf/experiment/zoo_oracle.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 11.0
+    Hardware: 2 x AMD EPYC
+    Run time (s): 4.1
     Prepare time (s): 0.0
-    Predict time (ms/query): 3.77
-    Command: python -m lcdicd_zoo leaderboard
+    Predict time (ms/query): 0.54
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1

@@ -14,11 +14,11 @@ Models:
   In Collection: patch_knn
   Config: conf/experiment/zoo_patch_knn.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 255.2
-    Prepare time (s): 83.3
-    Predict time (ms/query): 415.13
-    Command: python -m lcdicd_zoo leaderboard
+    Hardware: 2 x AMD EPYC
+    Run time (s): 152.9
+    Prepare time (s): 42.38
+    Predict time (ms/query): 152.65
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -33,16 +33,16 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 12.605
-      top-5% cov>=25%: 19.3277
-      top-10% cov>=50%: 22.479
-      top-10% cov>=25%: 33.1933
-      top-15% cov>=50%: 31.5126
-      top-15% cov>=25%: 44.958
-      top-20% cov>=50%: 38.4454
-      top-20% cov>=25%: 52.7311
-      pixel AUROC: 0.5817
-      pixel AP: 0.1306
+      top-5% cov>=50%: 12.8151
+      top-5% cov>=25%: 19.5378
+      top-10% cov>=50%: 22.2689
+      top-10% cov>=25%: 32.7731
+      top-15% cov>=50%: 31.0924
+      top-15% cov>=25%: 43.6975
+      top-20% cov>=50%: 39.4958
+      top-20% cov>=25%: 53.1513
+      pixel AUROC: 0.585
+      pixel AP: 0.131
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:
@@ -52,13 +52,13 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 12.605
-      top-5% cov>=25%: 19.3277
-      top-10% cov>=50%: 22.479
-      top-10% cov>=25%: 33.1933
-      top-15% cov>=50%: 31.5126
-      top-15% cov>=25%: 44.958
-      top-20% cov>=50%: 38.4454
-      top-20% cov>=25%: 52.7311
-      pixel AUROC: 0.5817
-      pixel AP: 0.1306
+      top-5% cov>=50%: 12.8151
+      top-5% cov>=25%: 19.5378
+      top-10% cov>=50%: 22.2689
+      top-10% cov>=25%: 32.7731
+      top-15% cov>=50%: 31.0924
+      top-15% cov>=25%: 43.6975
+      top-20% cov>=50%: 39.4958
+      top-20% cov>=25%: 53.1513
+      pixel AUROC: 0.585
+      pixel AP: 0.131

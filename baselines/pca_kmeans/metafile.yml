@@ -13,11 +13,11 @@ Models:
   In Collection: pca_kmeans
   Config: conf/experiment/zoo_pca_kmeans.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 1047.7
-    Prepare time (s): 0.05
-    Predict time (ms/query): 4152.5
-    Command: python -m lcdicd_zoo leaderboard
+    Hardware: 2 x AMD EPYC
+    Run time (s): 559.7
+    Prepare time (s): 0.03
+    Predict time (ms/query): 2139.3
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -33,18 +33,18 @@ Models:
       mode: coverage
     Metrics:
       top-5% cov>=50%: 12.395
-      top-5% cov>=25%: 23.5294
-      top-10% cov>=50%: 21.2185
-      top-10% cov>=25%: 34.4538
-      top-15% cov>=50%: 27.521
+      top-5% cov>=25%: 23.7395
+      top-10% cov>=50%: 21.4286
+      top-10% cov>=25%: 34.6639
+      top-15% cov>=50%: 27.3109
       top-15% cov>=25%: 45.7983
-      top-20% cov>=50%: 35.5042
-      top-20% cov>=25%: 53.9916
+      top-20% cov>=50%: 35.2941
+      top-20% cov>=25%: 53.3613
       LCD recall@1: 9.1667
       LCD recall@5: 17.0833
       LCD recall@10: 24.1667
-      pixel AUROC: 0.5661
-      pixel AP: 0.1246
+      pixel AUROC: 0.5658
+      pixel AP: 0.1252
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:

@@ -10,11 +10,11 @@ Models:
   In Collection: pixel_diff
   Config: conf/experiment/zoo_pixel_diff.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 74.9
-    Prepare time (s): 0.06
-    Predict time (ms/query): 265.56
-    Command: python -m lcdicd_zoo leaderboard
+    Hardware: 2 x AMD EPYC
+    Run time (s): 25.5
+    Prepare time (s): 0.03
+    Predict time (ms/query): 82.92
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -29,19 +29,19 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 6.7227
+      top-5% cov>=50%: 6.5126
       top-5% cov>=25%: 20.7983
-      top-10% cov>=50%: 17.0168
-      top-10% cov>=25%: 35.9244
-      top-15% cov>=50%: 25.4202
-      top-15% cov>=25%: 46.6387
-      top-20% cov>=50%: 35.2941
+      top-10% cov>=50%: 17.2269
+      top-10% cov>=25%: 35.7143
+      top-15% cov>=50%: 25.8403
+      top-15% cov>=25%: 46.4286
+      top-20% cov>=50%: 35.084
       top-20% cov>=25%: 56.7227
       LCD recall@1: 9.1667
       LCD recall@5: 17.0833
       LCD recall@10: 24.1667
-      pixel AUROC: 0.5517
-      pixel AP: 0.1279
+      pixel AUROC: 0.5515
+      pixel AP: 0.128
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:

@@ -8,11 +8,11 @@ Models:
   In Collection: sanity
   Config: conf/experiment/zoo_random.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 5.2
+    Hardware: 2 x AMD EPYC
+    Run time (s): 3.9
     Prepare time (s): 0.0
-    Predict time (ms/query): 0.33
-    Command: python -m lcdicd_zoo leaderboard
+    Predict time (ms/query): 0.35
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1

@@ -13,11 +13,11 @@ Models:
   In Collection: ssim_diff
   Config: conf/experiment/zoo_ssim_diff.yaml
   Metadata:
-    Hardware: 2 x Intel(R) Xeon(R) Processor
-    Run time (s): 221.2
+    Hardware: 2 x AMD EPYC
+    Run time (s): 168.1
     Prepare time (s): 0.03
-    Predict time (ms/query): 847.72
-    Command: python -m lcdicd_zoo leaderboard
+    Predict time (ms/query): 637.06
+    Command: python -m lcdicd_zoo leaderboard eval.temporal.enabled=true trainer.enable_progress_bar=false
     Packages:
       lcdicd_zoo: 0.1.0
       torch: 2.14.1
@@ -32,19 +32,19 @@ Models:
       cell_px: 10
       mode: coverage
     Metrics:
-      top-5% cov>=50%: 11.3445
-      top-5% cov>=25%: 23.3193
+      top-5% cov>=50%: 10.9244
+      top-5% cov>=25%: 23.1092
       top-10% cov>=50%: 21.0084
       top-10% cov>=25%: 37.605
-      top-15% cov>=50%: 28.9916
-      top-15% cov>=25%: 47.2689
-      top-20% cov>=50%: 36.9748
-      top-20% cov>=25%: 56.9328
+      top-15% cov>=50%: 28.7815
+      top-15% cov>=25%: 46.8487
+      top-20% cov>=50%: 37.1849
+      top-20% cov>=25%: 57.1429
       LCD recall@1: 9.1667
       LCD recall@5: 17.0833
       LCD recall@10: 24.1667
-      pixel AUROC: 0.5787
-      pixel AP: 0.1248
+      pixel AUROC: 0.579
+      pixel AP: 0.1252
   - Task: Image Change Detection
     Dataset: synthetic-default (240 queries, 476 objects)
     Protocol:
@@ -57,8 +57,8 @@ Models:
       top-5% cov>=50%: 4.2017
       top-5% cov>=25%: 20.7983
       top-10% cov>=50%: 15.9664
-      top-10% cov>=25%: 49.7899
-      top-15% cov>=50%: 35.5042
+      top-10% cov>=25%: 49.5798
+      top-15% cov>=50%: 35.7143
       top-15% cov>=25%: 71.2185
       top-20% cov>=50%: 57.1429
       top-20% cov>=25%: 88.8655
