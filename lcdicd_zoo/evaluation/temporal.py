@@ -137,7 +137,7 @@ def temporal_consistency(
         fwd = forward[qid]
         size = (int(fwd.shape[0]), int(fwd.shape[1]))
         query = swapped_query(bench, qid, candidates[qid])
-        ref = bench.image(query.record.id)
+        ref = query.record  # the GT reference, asked as the query
         try:
             loc = as_loc_map(
                 query.record.id, detector.predict(query).loc.detach().cpu(), (ref.height, ref.width)

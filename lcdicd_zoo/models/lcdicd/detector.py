@@ -209,12 +209,7 @@ class LCDICDDetector(ChangeDetector):
             scores=found.hypothesis_scores,
         )
         t3 = time.perf_counter()
-        return Prediction(
-            loc=loc.float().cpu(),
-            hypothesis_ids=found.hypothesis_ids.cpu(),
-            hypothesis_scores=found.hypothesis_scores.cpu(),
-            timings={"features": t1 - t0, "lcd": t2 - t1, "icd": t3 - t2},
-        )
+        return self._prediction(loc, found, {"features": t1 - t0, "lcd": t2 - t1, "icd": t3 - t2})
 
     def reference_boxes(
         self, image: torch.Tensor, boxes: torch.Tensor, feats: torch.Tensor, hypothesis_ids: list[int]
@@ -317,12 +312,8 @@ class LCDICDDetector(ChangeDetector):
                 scores=found.hypothesis_scores,
             )
         t5 = time.perf_counter()
-        return Prediction(
-            loc=loc.float().cpu(),
-            hypothesis_ids=found.hypothesis_ids.cpu(),
-            hypothesis_scores=found.hypothesis_scores.cpu(),
-            timings={"features": t1 - t0, "lcd": t2 - t1, "reference": t4 - t3, "icd": (t3 - t2) + (t5 - t4)},
-        )
+        timings = {"features": t1 - t0, "lcd": t2 - t1, "reference": t4 - t3, "icd": (t3 - t2) + (t5 - t4)}
+        return self._prediction(loc, found, timings)
 
     def _matched(self, feats: torch.Tensor, hypothesis_ids: torch.Tensor) -> torch.Tensor:
         """(n_q, D) query parts -> (Y, n_q, D): each part's nearest real part of each hypothesis (the
