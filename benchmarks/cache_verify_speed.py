@@ -44,9 +44,7 @@ def main(overrides: list[str]) -> None:
     cached_fit.verify_entry = timed("verify_entry", cached_fit.verify_entry)
     digest = timed("content_digest", content.content_digest)
     source.content_digest = digest
-    import lcdicd_zoo.training.cache as training_cache
-
-    training_cache.content_digest = digest
+    content.content_digest = digest  # data.content.benchmark_fingerprint (the model keys) calls it there
     with tempfile.TemporaryDirectory() as out, initialize_config_dir(str(config_dir()), version_base="1.3"):
         cfg = compose("eval", [*overrides, f"output_dir={out}", "eval.progress=false", "eval.n_overlays=0"])
         t0 = time.perf_counter()

@@ -41,11 +41,10 @@ from omegaconf import OmegaConf
 from torchvision.ops import box_iou
 
 from lcdicd_zoo.cli import config_dir
-from lcdicd_zoo.configs import to_plain
-from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.proposals import prepare_proposal, proposal_boxes, reads_ground_truth
+from lcdicd_zoo.training import run_context
 
 METHODS = ("grid5", "dense", "regions", "detector", "gt")
 GRID5 = 6  # grid5's boxes, listed first by every method above
@@ -73,10 +72,7 @@ def main() -> None:
         queries = sorted(bench.by_role("query"), key=lambda r: r.id)
         images = {q.id: to_tensor(bench.load_image(q)) for q in queries}
         n_objects = sum(len(bench.annotations_of(q.id)) for q in queries)
-        context = RunContext(
-            seed=int(base.seed), device="cpu", train_missing=True, trainer=to_plain(base.trainer),
-            cache_dir=base.cache_dir, work_dir=Path("outputs/proposal_recall"),
-        )  # fmt: skip
+        context = run_context(base, Path("outputs/proposal_recall"))  # trains what is missing
         print(f"benchmark {bench.info.get('name')}: {len(queries)} queries, {n_objects} changed objects\n")
         rows = []
         for name in args.methods.split(","):

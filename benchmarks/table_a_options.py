@@ -24,8 +24,8 @@ from typing import Any
 import yaml
 
 from lcdicd_zoo.evaluation.sweeps import load_jobs, table_a
+from lcdicd_zoo.store.keys import cache_root
 from lcdicd_zoo.training.budget import Budget
-from lcdicd_zoo.training.cache import cache_root
 
 #: slug -> (label, overrides), every budget / init key explicit (defaults may change)
 OPTIONS: dict[str, tuple[str, list[str]]] = {

@@ -1,8 +1,7 @@
-"""The config directory, config values as plain containers, and the fingerprint of a built component."""
+"""The config directory and config values as plain containers (a component's fingerprint: ``store.keys``)."""
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -21,20 +20,3 @@ def config_dir() -> Path:
 
 def to_plain(cfg: Mapping[str, Any] | DictConfig) -> dict[str, Any]:
     return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
-
-
-def fingerprint(component: Any) -> dict[str, Any]:
-    """``{"_target_": <import path>, **constructor arguments}`` of a dataclass component.
-
-    This is the component's config as ``hydra.utils.instantiate`` read it, so a cache keyed on it
-    changes exactly when the config does.
-    """
-    if not dataclasses.is_dataclass(component) or isinstance(component, type):
-        raise TypeError(
-            f"{type(component).__name__} is not a dataclass instance: it has no config fingerprint"
-        )
-    own = getattr(component, "fingerprint", None)
-    if callable(own):  # a component holding weights (proposal=detector) keys on what it loaded
-        return own()
-    cls = type(component)
-    return {"_target_": f"{cls.__module__}.{cls.__qualname__}", **dataclasses.asdict(component)}

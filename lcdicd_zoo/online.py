@@ -30,8 +30,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 from torch import Tensor
 
-from lcdicd_zoo.configs import config_dir, fingerprint, to_plain
-from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.errors import ConfigError, UserError
@@ -39,7 +38,9 @@ from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
 from lcdicd_zoo.proposals.base import prepare_proposal
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.store.entry import check_files, file_records
+from lcdicd_zoo.store.keys import fingerprint
 from lcdicd_zoo.store.outputs import publish, temp_folder, why_not_replaceable
+from lcdicd_zoo.training import run_context
 
 FORMAT_VERSION = 1
 MANIFEST = "manifest.json"
@@ -167,13 +168,7 @@ class SLAMMap:
         cfg = compose_eval(overrides)
         detector = instantiate(cfg.method.lcdicd)
         bench, _ = load_from_config(cfg.data)
-        context = RunContext(
-            seed=int(cfg.seed),
-            device=str(cfg.eval.device),
-            train_missing=bool(cfg.eval.train_missing),
-            trainer=to_plain(cfg.trainer),
-            cache_dir=cfg.cache_dir,
-        )
+        context = run_context(cfg)
         prepare_proposal(detector.proposal, bench, context)  # a proposal network (detector) loads here
         detector.feature.prepare(bench, context)
         detector.feature.to(context.device)

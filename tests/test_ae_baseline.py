@@ -20,8 +20,8 @@ from lcdicd_zoo.models.ae_baseline.clustering import fit_kmeans, nearest_centroi
 from lcdicd_zoo.models.ae_baseline.detector import AEBaselineDetector
 from lcdicd_zoo.models.ae_baseline.trainable import AEBaselineTrainable, ClusteredAEs
 from lcdicd_zoo.models.generic_ae.weights import load_network
+from lcdicd_zoo.store import read_manifest
 from lcdicd_zoo.training import cache_entry, find_or_fit, fit_and_publish
-from lcdicd_zoo.training.cache import read_manifest
 
 SMALL = [
     "ae_baseline.module.net.channels=[16,8]",

@@ -16,9 +16,9 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.models.ae_baseline.trainable import AEBaselineTrainable, TensorImages
+from lcdicd_zoo.store import read_manifest
 from lcdicd_zoo.training import cache_entry, fit, fit_and_publish
 from lcdicd_zoo.training.budget import Budget, ConvergenceStop, Plateau
-from lcdicd_zoo.training.cache import read_manifest
 
 SMALL = [
     "ae_baseline.budget.kind=epochs",  # the paper's budget and init: each test says what it changes

@@ -18,9 +18,10 @@ from helpers import compose
 from hydra.utils import instantiate
 
 from lcdicd_zoo.context import RunContext
-from lcdicd_zoo.models.bow import vocabulary as V
-from lcdicd_zoo.models.bow.feature import BowFeature
+from lcdicd_zoo.features import bow_vocabulary as V
+from lcdicd_zoo.features.bow import BowFeature
 from lcdicd_zoo.models.bow.trainable import BowVocabTrainable
+from lcdicd_zoo.training import find_or_fit
 
 
 def _trainable(**kw) -> BowVocabTrainable:
@@ -122,7 +123,7 @@ def test_grey_conversion_is_opencvs() -> None:
 def test_vocabulary_is_cached_and_reused(tiny_benchmark, tmp_path: Path, monkeypatch) -> None:
     """The first prepare fits and publishes ``models/bow_vocab/<key>/``; a second finds it (fit not
     called); another vocabulary size is another entry; the fit is deterministic for the seed."""
-    ctx = RunContext(cache_dir=str(tmp_path), seed=5)
+    ctx = RunContext(cache_dir=str(tmp_path), seed=5, fit_or_load=find_or_fit)
     first = BowFeature(_trainable())
     first.prepare(tiny_benchmark, ctx)
     entries = sorted((tmp_path / "models" / "bow_vocab").glob("*/manifest.json"))
@@ -140,7 +141,9 @@ def test_vocabulary_is_cached_and_reused(tiny_benchmark, tmp_path: Path, monkeyp
     other.prepare(tiny_benchmark, ctx)
     assert len(list((tmp_path / "models" / "bow_vocab").glob("*/manifest.json"))) == 2
     refit = BowFeature(_trainable())
-    refit.prepare(tiny_benchmark, RunContext(cache_dir=str(tmp_path / "fresh"), seed=5))
+    refit.prepare(
+        tiny_benchmark, RunContext(cache_dir=str(tmp_path / "fresh"), seed=5, fit_or_load=find_or_fit)
+    )
     assert torch.equal(refit.centres, first.centres) and torch.equal(refit.idf, first.idf)
     crops = torch.rand(3, 3, 128, 128)
     assert torch.equal(refit(crops), first(crops))

@@ -18,9 +18,9 @@ from lcdicd_zoo.models.differencing.filters import masked_blur, normalize_colour
 from lcdicd_zoo.models.differencing.pca_kmeans import pca_kmeans_score
 from lcdicd_zoo.models.differencing.pixel import cva_score, otsu_threshold, pixel_difference
 from lcdicd_zoo.models.differencing.ssim import ssim_change
-from lcdicd_zoo.models.reference.registration import HomographyRegistration, to_uint8, warp_to_query
-from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval, load_reference
 from lcdicd_zoo.proposals.grid import Grid5Proposals
+from lcdicd_zoo.registration.homography import HomographyRegistration, to_uint8, warp_to_query
+from lcdicd_zoo.retrieval.reference import ReferenceRetrieval, load_reference
 
 
 def _inputs(b: int = 4, h: int = 23, w: int = 31) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:

@@ -18,8 +18,8 @@ from lcdicd_zoo.export.wrappers import AreaResize, FeatureGraph, ReconstructionE
 from lcdicd_zoo.models.ae_baseline.torch_model import ClusteredAutoencoders
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 from lcdicd_zoo.models.generic_ae.trainable import NormalizedEncoder
-from lcdicd_zoo.models.lcdicd.map_index import encode_batch
 from lcdicd_zoo.proposals.grid import Grid5Proposals
+from lcdicd_zoo.retrieval.map_index import encode_batch
 
 
 def test_area_matrix_by_hand() -> None:
@@ -135,9 +135,13 @@ def test_export_command_writes_checked_graphs(
         feature = instantiate(compose("eval", ["data=synthetic_tiny", *GENERIC]).feature)
         from lcdicd_zoo.configs import to_plain
         from lcdicd_zoo.context import RunContext
+        from lcdicd_zoo.training import find_or_fit
 
         ctx = RunContext(
-            cache_dir=str(tmp_path / "cache"), train_missing=False, trainer=to_plain(cfg.trainer)
+            cache_dir=str(tmp_path / "cache"),
+            train_missing=False,
+            trainer=to_plain(cfg.trainer),
+            fit_or_load=find_or_fit,
         )
         feature.prepare(bench, ctx)  # the model export used: found in the cache, not trained again
         want = encode_batch(to_tensor(image)[None], Grid5Proposals(), feature)[0].numpy()

@@ -22,8 +22,8 @@ from lcdicd_zoo.features.thumbnail import ThumbnailFeature
 from lcdicd_zoo.fusion.pooling import MinPooling
 from lcdicd_zoo.fusion.rank_fusion import HarmonicFusion
 from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
-from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_images
 from lcdicd_zoo.proposals.grid import Grid5Proposals
+from lcdicd_zoo.retrieval.map_index import encode_batch, encode_images
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 

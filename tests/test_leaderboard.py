@@ -324,8 +324,8 @@ def test_cross_domain_trains_the_learned_parts_on_another_benchmark(real_pairs: 
     from helpers import compose
 
     from lcdicd_zoo.commands.convert import run as run_convert
+    from lcdicd_zoo.data.content import benchmark_fingerprint
     from lcdicd_zoo.data.format_v1 import load_benchmark
-    from lcdicd_zoo.training.cache import benchmark_fingerprint
 
     write_real_pairs(tmp_path / "src", train_pairs=False)
     bench = tmp_path / "bench"

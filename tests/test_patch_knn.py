@@ -16,8 +16,8 @@ from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.features.thumbnail import ThumbnailFeature
 from lcdicd_zoo.models.patch_knn.detector import PatchKNNDetector
 from lcdicd_zoo.models.patch_knn.torch_model import greedy_coreset, nearest_distance, patch_features
-from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval, load_reference
 from lcdicd_zoo.proposals.grid import Grid5Proposals
+from lcdicd_zoo.retrieval.reference import ReferenceRetrieval, load_reference
 
 
 class PixelMap(FeatureExtractor):

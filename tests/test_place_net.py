@@ -14,11 +14,12 @@ from omegaconf import OmegaConf
 
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.tensors import crop_boxes, to_tensor
+from lcdicd_zoo.features.place_net import PlaceNetFeature
 from lcdicd_zoo.models.place_net.crops import PlaceCrops, pair_groups, part_labels, place_groups
-from lcdicd_zoo.models.place_net.feature import PlaceNetFeature
 from lcdicd_zoo.models.place_net.torch_model import PlaceNet
 from lcdicd_zoo.models.place_net.trainable import PlaceNetTrainable
 from lcdicd_zoo.proposals.grid import Grid5Proposals
+from lcdicd_zoo.training import find_or_fit
 
 #: a small network and a short fit, so the tests stay fast on the tiny preset
 SMALL = [
@@ -38,7 +39,14 @@ def _trainable(*overrides: str) -> PlaceNetTrainable:
 
 
 def _ctx(cache: Path, seed: int = 0, **kw) -> RunContext:
-    return RunContext(cache_dir=str(cache), seed=seed, trainer=dict(TRAINER), work_dir=cache / "work", **kw)
+    return RunContext(
+        cache_dir=str(cache),
+        seed=seed,
+        trainer=dict(TRAINER),
+        work_dir=cache / "work",
+        fit_or_load=find_or_fit,
+        **kw,
+    )
 
 
 def test_labels_by_hand() -> None:

@@ -14,15 +14,17 @@ from conftest import write_small_benchmark
 from helpers import compose
 from hydra.utils import instantiate
 
-from lcdicd_zoo.configs import fingerprint, to_plain
+from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import FormatError, load_benchmark, required_version, write_benchmark
 from lcdicd_zoo.data.tensors import to_tensor
-from lcdicd_zoo.models.proposal_net.proposal import DetectorProposals
 from lcdicd_zoo.models.proposal_net.torch_model import Heads, ObjectnessNet, decode
 from lcdicd_zoo.models.proposal_net.trainable import targets
 from lcdicd_zoo.proposals import prepare_proposal, proposal_boxes
 from lcdicd_zoo.proposals.base import grid5_rows
+from lcdicd_zoo.proposals.detector import DetectorProposals
+from lcdicd_zoo.store.keys import fingerprint
+from lcdicd_zoo.training import find_or_fit
 
 TINY_NET = [
     "proposal_net.max_epochs=1",
@@ -167,7 +169,11 @@ def test_a_tiny_proposal_net_trains_and_a_weights_file_round_trips(tiny_benchmar
     ``proposal.weights=<file>`` gives the same boxes; eval composes and runs with proposal=detector."""
     cfg = compose("eval", ["proposal=detector", *TINY_NET, "trainer.enable_progress_bar=false"])
     context = RunContext(
-        seed=0, work_dir=tmp_path / "work", trainer=to_plain(cfg.trainer), cache_dir=str(tmp_path / "cache")
+        seed=0,
+        work_dir=tmp_path / "work",
+        trainer=to_plain(cfg.trainer),
+        cache_dir=str(tmp_path / "cache"),
+        fit_or_load=find_or_fit,
     )
     trained = instantiate(cfg.proposal)
     prepare_proposal(trained, tiny_benchmark, context)

@@ -10,7 +10,6 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from lcdicd_zoo.configs import fingerprint
 from lcdicd_zoo.proposals import (
     DenseProposals,
     FullImageProposals,
@@ -24,6 +23,7 @@ from lcdicd_zoo.proposals import (
 )
 from lcdicd_zoo.proposals.dense import window_offsets
 from lcdicd_zoo.proposals.regions import contrast_scores
+from lcdicd_zoo.store.keys import fingerprint
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 

@@ -26,9 +26,9 @@ from lcdicd_zoo.models.differencing.detector import (
 )
 from lcdicd_zoo.models.differencing.pixel import pixel_difference
 from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
-from lcdicd_zoo.models.reference.registration import HomographyRegistration, Registration
-from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval, load_reference
 from lcdicd_zoo.proposals.grid import Grid5Proposals
+from lcdicd_zoo.registration.homography import HomographyRegistration, Registration
+from lcdicd_zoo.retrieval.reference import ReferenceRetrieval, load_reference
 
 
 def _query(bench, qid: int, gt: bool) -> Query:

@@ -21,15 +21,15 @@ from lcdicd_zoo.fusion import (
     fuse_and_pool_each,
 )
 from lcdicd_zoo.models.lcdicd.detector import LCDICDDetector
-from lcdicd_zoo.models.lcdicd.reference_parts import (
+from lcdicd_zoo.proposals import Grid5Proposals
+from lcdicd_zoo.retrieval import FeatureDatabase
+from lcdicd_zoo.retrieval.reference_parts import (
     ReferenceParts,
     mutual_matches,
     part_homography,
     reference_part_ranks,
     warp_boxes,
 )
-from lcdicd_zoo.proposals import Grid5Proposals
-from lcdicd_zoo.retrieval import FeatureDatabase
 
 
 def test_mutual_matches_by_hand() -> None:
@@ -197,8 +197,8 @@ def test_map_boxes_cached_as_encoded_and_a_damaged_file_is_one_error(tiny_benchm
     from lcdicd_zoo.context import RunContext
     from lcdicd_zoo.data.tensors import to_tensor
     from lcdicd_zoo.errors import UserError
-    from lcdicd_zoo.models.lcdicd.reference_parts import BOXES, map_boxes
     from lcdicd_zoo.proposals import proposal_boxes
+    from lcdicd_zoo.retrieval.reference_parts import BOXES, map_boxes
 
     det = LCDICDDetector(Grid5Proposals(), ThumbnailFeature((4, 4)), MaxFusion(), MinPooling(),
                          progress=False, reference_parts=ReferenceParts())  # fmt: skip

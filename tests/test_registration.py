@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.models.reference.registration import (
+from lcdicd_zoo.registration.homography import (
     HomographyRegistration,
     plausible,
     to_uint8,

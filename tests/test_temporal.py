@@ -19,7 +19,7 @@ from lcdicd_zoo.evaluation.temporal import (
     temporal_consistency,
     top_set,
 )
-from lcdicd_zoo.models.reference.pair_warps import GTPairWarps
+from lcdicd_zoo.registration.pair_warps import GTPairWarps
 
 
 def test_top_set_takes_ties_at_the_kth_value() -> None:

@@ -503,8 +503,8 @@ def test_a_planted_map_feature_file_is_refused_without_running(small_benchmark: 
     """The map-feature cache entry with its ``features.pt`` replaced by the pickle and its manifest
     rewritten to match (what a writer of the shared cache could do): verified, then refused on load."""
     from lcdicd_zoo.features.thumbnail import ThumbnailFeature
-    from lcdicd_zoo.models.lcdicd.map_index import map_database
     from lcdicd_zoo.proposals.grid import Grid5Proposals
+    from lcdicd_zoo.retrieval.map_index import map_database
 
     bench = load_benchmark(small_benchmark)
     cache = str(tmp_path / "cache")

@@ -2,7 +2,7 @@
 #   python -m lcdicd_zoo eval proposal=detector                                  # proposal_net from the cache, or trained now
 #   python -m lcdicd_zoo eval proposal=detector proposal.weights=/path/to/proposal_net_state_dict.pt
 #   python -m lcdicd_zoo eval proposal=detector proposal.architecture=fasterrcnn_mobilenet_v3_large_fpn proposal.weights=DEFAULT
-_target_: lcdicd_zoo.models.proposal_net.proposal.DetectorProposals   # (image) -> (6 + up to top_k, 4) XYXY boxes, box 0 = full image
+_target_: lcdicd_zoo.proposals.detector.DetectorProposals   # (image) -> (6 + up to top_k, 4) XYXY boxes, box 0 = full image
 model: ${proposal_net}       # proposal_net's config (conf/model/proposal_net.yaml, proposal_net.*): its network's shape and cache entry
 architecture: proposal_net   # proposal_net (the package's CenterNet) | a torchvision.models.detection builder (fasterrcnn_mobilenet_v3_large_fpn, fcos_resnet50_fpn, ...)
 weights: null                # null: proposal_net trained on the train role (cached; eval trains it when missing) | /path/to/state_dict.pt | DEFAULT (torchvision's, needs internet or the hub cache)

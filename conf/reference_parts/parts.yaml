@@ -3,7 +3,7 @@
 # homography from the matched parts and ranked like query parts; the per-hypothesis fusion path.
 #   python -m lcdicd_zoo eval methods=[lcdicd] +reference_parts=parts
 #   python -m lcdicd_zoo eval methods=[lcdicd] +reference_parts=parts eval.setting=gt_viewpoint
-_target_: lcdicd_zoo.models.lcdicd.reference_parts.ReferenceParts
+_target_: lcdicd_zoo.retrieval.reference_parts.ReferenceParts
 alignment: parts             # parts: RANSAC homography from the corners of mutually nearest part boxes | identity
 top: null                    # hypotheses given reference parts, best first (null: all Y)
 min_matches: 4               # mutual nearest-neighbour part pairs needed to estimate a homography (else identity, logged)

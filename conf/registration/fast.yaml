@@ -1,6 +1,6 @@
 # ORB (500 keypoints) + MAGSAC++ homography, no ECC at all: about 4 ms a pair against 30-70 ms for homography (ECC from the identity dominates on wrong-place pairs).
 # A registration that fails leaves the reference unaligned (logged, counted in metrics.json).
-_target_: lcdicd_zoo.models.reference.registration.HomographyRegistration
+_target_: lcdicd_zoo.registration.homography.HomographyRegistration
 features: orb                # orb | sift | akaze (OpenCV 4 only) | none (ECC alone)
 max_features: 500            # keypoints per image: a quarter of homography's 2000 (matching is quadratic in them)
 ratio: 0.8                   # Lowe's ratio test on the two nearest descriptors

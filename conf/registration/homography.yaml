@@ -1,6 +1,6 @@
 # Register the reference to the query: ORB features + RANSAC homography, ECC as the fallback (OpenCV).
 # A registration that fails leaves the reference unaligned (logged, counted in metrics.json).
-_target_: lcdicd_zoo.models.reference.registration.HomographyRegistration
+_target_: lcdicd_zoo.registration.homography.HomographyRegistration
 features: orb                # orb | sift | akaze (OpenCV 4 only) | none (ECC alone)
 max_features: 2000           # keypoints per image (orb, sift)
 ratio: 0.8                   # Lowe's ratio test on the two nearest descriptors

@@ -1,5 +1,5 @@
 # One global descriptor per image: the nearest map images by the run's feature of the full image (NBNN with one part).
-_target_: lcdicd_zoo.models.reference.retrieval.ReferenceRetrieval
+_target_: lcdicd_zoo.retrieval.reference.ReferenceRetrieval
 proposal:                    # the full image as the only part: one descriptor per image
   _target_: lcdicd_zoo.proposals.grid.FullImageProposals
 feature: ${feature}          # full image -> vector (conf/feature/)

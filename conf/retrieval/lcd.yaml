@@ -1,6 +1,6 @@
 # LCD-ICD's own retrieval for the reference-based baselines: NBNN over the run's proposals and feature, the Y best map images.
 # With the run's proposal and feature (grid5, generic_ae by default) its hypotheses are exactly method.lcdicd's.
-_target_: lcdicd_zoo.models.reference.retrieval.ReferenceRetrieval
+_target_: lcdicd_zoo.retrieval.reference.ReferenceRetrieval
 proposal: ${proposal}        # parts of each image (conf/proposal/), as method.lcdicd
 feature: ${feature}          # crops -> vectors (conf/feature/), as method.lcdicd; the map's features are cached and shared with it
 n_hypotheses: ${eval.n_hypotheses}  # Y hypotheses returned (all are scored for LCD recall; the method compares its best `top`)

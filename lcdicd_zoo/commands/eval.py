@@ -41,8 +41,9 @@ from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_
 from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
 from lcdicd_zoo.evaluation.sequential import sequential_plan
 from lcdicd_zoo.evaluation.temporal import TemporalSettings
-from lcdicd_zoo.models.reference.pair_warps import GTPairWarps
+from lcdicd_zoo.registration.pair_warps import GTPairWarps
 from lcdicd_zoo.schema import validate
+from lcdicd_zoo.training import run_context
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
@@ -131,18 +132,10 @@ def build_method(cfg: DictConfig, name: str) -> ChangeDetector:
 def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name: str) -> RunContext:
     """What method ``name``'s ``prepare`` gets: seed, device, its artefact folder, how to train what is
     missing (whether, with which Trainer) and the model / feature cache root."""
-    trainer = to_plain(cfg.trainer)
-    trainer_kwargs(trainer, 1)  # a bad trainer key fails before any work, not after a method has trained
-    return RunContext(
-        seed=settings.seed,
-        device=str(cfg.eval.device),
-        work_dir=out_dir / "artefacts" / name,
-        train_missing=bool(cfg.eval.train_missing),
-        progress=bool(cfg.eval.progress),
-        trainer=trainer,
-        cache_dir=cfg.cache_dir,
-        on_mismatch=str(cfg.cache_on_mismatch),
-    )
+    context = run_context(cfg, out_dir / "artefacts" / name)
+    # a bad trainer key fails before any work, not after a method has trained
+    trainer_kwargs(context.trainer, 1)
+    return context
 
 
 #: the learned parts a method can use (``<name>.*`` configs); ae_baseline learns the map itself
@@ -177,8 +170,8 @@ def cross_domain(cfg: DictConfig, settings: EvalSettings, out_dir: Path) -> dict
     value = cfg.get("train_data")
     if not value:
         return None
+    from lcdicd_zoo.store.keys import cache_root
     from lcdicd_zoo.training import find_or_fit
-    from lcdicd_zoo.training.cache import cache_root
     from lcdicd_zoo.training.cached_fit import named_benchmark_folder
 
     folder = named_benchmark_folder(

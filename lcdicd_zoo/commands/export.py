@@ -26,7 +26,6 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from lcdicd_zoo.commands.preflight import one_line
-from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import load_from_config
@@ -38,7 +37,7 @@ from lcdicd_zoo.proposals import prepare_proposal, proposal_boxes
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.store import read_manifest
 from lcdicd_zoo.store.outputs import publish, temp_folder, why_not_replaceable
-from lcdicd_zoo.training import find_or_fit
+from lcdicd_zoo.training import find_or_fit, run_context
 
 log = logging.getLogger(__name__)
 
@@ -81,15 +80,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     if problem is not None:
         raise ConfigError(f"out: {problem}; name another folder")
     bench, _ = load_from_config(cfg.data, progress=True, on_mismatch=str(cfg.cache_on_mismatch))
-    context = RunContext(
-        seed=int(cfg.seed),
-        work_dir=Path(cfg.output_dir) / "artefacts",
-        train_missing=bool(cfg.export.train_missing),
-        train_missing_key="export.train_missing",
-        trainer=to_plain(cfg.trainer),
-        cache_dir=cfg.cache_dir,
-        on_mismatch=str(cfg.cache_on_mismatch),
-    )
+    context = run_context(cfg, Path(cfg.output_dir) / "artefacts", train_missing_key="export.train_missing")
     proposal = _build(cfg.proposal, "proposal")
     prepare_proposal(proposal, bench, context)  # detector: its network from the cache, or trained now
     samples = pick_samples(bench, proposal, int(cfg.export.n_samples))

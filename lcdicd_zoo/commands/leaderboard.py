@@ -114,17 +114,17 @@ def add_refused_rows(
 #: retrieval components that learn from the benchmark when no weights are given: the
 #: ``<model>.checkpoint`` key that gives them, what they learn from, and whether a benchmark has it
 LEARNED_RETRIEVAL = {
-    "lcdicd_zoo.models.place_net.feature.PlaceNetFeature": (
+    "lcdicd_zoo.features.place_net.PlaceNetFeature": (
         "model",
         "train images of a place seen twice, or train pairs",
         lambda bench: _gives_places(bench),
     ),
-    "lcdicd_zoo.models.bow.feature.BowFeature": (
+    "lcdicd_zoo.features.bow.BowFeature": (
         "vocabulary",
         "train images",
         lambda bench: bool(bench.by_role("train")),
     ),
-    "lcdicd_zoo.models.proposal_net.proposal.DetectorProposals": (
+    "lcdicd_zoo.proposals.detector.DetectorProposals": (
         "model",
         "train object boxes or train pairs",
         lambda bench: bool(bench.train_pairs) or any(a.change is None for a in bench.annotations),

@@ -27,8 +27,6 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from lcdicd_zoo.configs import to_plain
-from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord, read_rgb, write_image
 from lcdicd_zoo.data.image_folder import folder_map, image_files
 from lcdicd_zoo.data.tensors import to_tensor
@@ -38,6 +36,7 @@ from lcdicd_zoo.evaluation.box_ap import detect_changes
 from lcdicd_zoo.evaluation.inputs import as_loc_map
 from lcdicd_zoo.evaluation.thresholds import ScoreRange
 from lcdicd_zoo.schema import validate
+from lcdicd_zoo.training import run_context
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
@@ -147,17 +146,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         log.info("predict: %s has no train images; models that need them cannot be trained", bench.root)
     elif bench.root.parent == out_dir:
         log.info("predict: models missing from the cache are trained on the map's %d images", len(map_ids))
-    trainer = to_plain(cfg.trainer)
-    trainer_kwargs(trainer, 1)
-    context = RunContext(
-        seed=int(cfg.seed),
-        device=str(cfg.eval.device),
-        work_dir=out_dir / ARTEFACTS / name,
-        train_missing=bool(cfg.eval.train_missing),
-        progress=bool(cfg.eval.progress),
-        trainer=trainer,
-        cache_dir=cfg.cache_dir,
-    )
+    context = run_context(cfg, out_dir / ARTEFACTS / name)
+    trainer_kwargs(context.trainer, 1)
     t0 = time.perf_counter()
     detector.prepare(bench, context)
     prepare_s = time.perf_counter() - t0

@@ -14,11 +14,10 @@ from omegaconf import DictConfig
 
 from lcdicd_zoo.commands.preflight import one_line
 from lcdicd_zoo.configs import to_plain
-from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.schema import validate
-from lcdicd_zoo.training import fit_and_publish
+from lcdicd_zoo.training import fit_and_publish, run_context
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
@@ -37,13 +36,7 @@ def run(cfg: DictConfig) -> dict:
     if hasattr(model, "check_data"):  # what the model learns from is there: refused before any work
         model.check_data(bench)
     out_dir.mkdir(parents=True, exist_ok=True)
-    context = RunContext(
-        seed=int(cfg.seed),
-        work_dir=out_dir,
-        trainer=to_plain(cfg.trainer),
-        cache_dir=cfg.cache_dir,
-        on_mismatch=str(cfg.cache_on_mismatch),
-    )
+    context = run_context(cfg, out_dir)
     folder = fit_and_publish(model, bench, context, out_dir)
     result = {"model": name, "exported_to": str(folder) if folder else None, "run_dir": str(out_dir)}
     if rank_zero_only.rank != 0:  # a DDP worker: rank 0 exports and reports

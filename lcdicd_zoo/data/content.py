@@ -14,6 +14,7 @@ from pathlib import Path
 
 from lcdicd_zoo.data.format_v1 import ANNOTATIONS_FILE, Benchmark, FormatError
 from lcdicd_zoo.store import StatIndex
+from lcdicd_zoo.store.keys import cache_root
 
 
 def index_for(root: Path, cache_root: Path | None) -> StatIndex:
@@ -48,3 +49,9 @@ def content_digest(bench: Benchmark, cache_root: Path | None = None) -> str:
         canonical = json.dumps(sorted(files.items()), separators=(",", ":"))
         bench.digest = hashlib.sha256(canonical.encode()).hexdigest()[:16]
     return bench.digest
+
+
+def benchmark_fingerprint(bench: Benchmark, cache_dir: str | Path | None = None) -> str:
+    """The benchmark's part of every cache key built from it: :func:`content_digest`, with its stat
+    index under the cache root (``store.keys.cache_root``)."""
+    return content_digest(bench, cache_root(cache_dir))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import logging
-import os
 import shutil
 import time
 from collections.abc import Mapping
@@ -16,21 +15,13 @@ from lcdicd_zoo.data.content import content_digest, index_for
 from lcdicd_zoo.data.format_v1 import Benchmark, load_benchmark, write_benchmark
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.store import StatIndex, obtain
+from lcdicd_zoo.store.keys import default_cache_dir
 from lcdicd_zoo.store.outputs import check_apart, publish, temp_folder, why_not_replaceable
 
 log = logging.getLogger(__name__)
 
-CACHE_ENV = "LCDICD_ZOO_CACHE"
 #: the kind of output ``data.export_dir`` holds (its marker, docs/architecture.md §9.1)
 EXPORT_KIND = "data.export_dir"
-
-
-def default_cache_dir() -> Path:
-    """``$LCDICD_ZOO_CACHE``, else ``$XDG_CACHE_HOME/lcdicd_zoo``, else ``~/.cache/lcdicd_zoo``."""
-    if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV]).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base).expanduser() / "lcdicd_zoo"
 
 
 def cache_dir_of(data_cfg: Mapping[str, Any]) -> Path:

@@ -97,7 +97,7 @@ def auroc(scores: Tensor, labels: Tensor) -> float | None:
 
 class PairWarper(Protocol):
     """Brings a map drawn in a query's GT reference frame into the query's frame (the engine is given
-    one; :class:`lcdicd_zoo.models.reference.pair_warps.GTPairWarps` registers each pair once)."""
+    one; :class:`lcdicd_zoo.registration.pair_warps.GTPairWarps` registers each pair once)."""
 
     def to_query(self, query_id: int, loc: Tensor, size: tuple[int, int]) -> tuple[Tensor, Tensor]:
         """(map (H, W), covered (H, W) bool) in query ``query_id``'s frame of ``size`` = (H, W)."""

@@ -1,9 +1,9 @@
 """Feature extractors: crops -> vectors (contract in :mod:`lcdicd_zoo.features.base`).
 
-Training-free extractors live here; one that needs a trained model lives with that model
-(``feature=generic_ae`` is :mod:`lcdicd_zoo.models.generic_ae.feature`).
+Every extractor lives here, learned or not; a learned one (``generic_ae``, ``place_net``, ``bow``)
+gets its weights through the run context (:mod:`lcdicd_zoo.features.learned`).
 """
 
-from lcdicd_zoo.features.base import FeatureExtractor, file_digest
+from lcdicd_zoo.features.base import FeatureExtractor
 
-__all__ = ["FeatureExtractor", "file_digest"]
+__all__ = ["FeatureExtractor"]

@@ -17,8 +17,6 @@ its name is the file's name (README, "Add a feature extractor"; docs/architectur
 
 from __future__ import annotations
 
-import hashlib
-from pathlib import Path
 from typing import Any
 
 import torch
@@ -27,10 +25,6 @@ from torch import nn
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import ConfigError
-
-
-def file_digest(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
 class FeatureExtractor(nn.Module):

@@ -30,7 +30,8 @@ import torch.nn.functional as F
 from torch import nn
 
 from lcdicd_zoo.errors import ConfigError, UserError, load_refusal
-from lcdicd_zoo.features.base import FeatureExtractor, file_digest
+from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.store.digest import file_digest
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)

@@ -1,6 +1,6 @@
 """Object-proposal regions (OPRs): an image -> (n, 4) XYXY boxes, box 0 the full image, n per image.
 
-A proposal method is a frozen dataclass (its fields are its config; :func:`lcdicd_zoo.configs.fingerprint`
+A proposal method is a frozen dataclass (its fields are its config; :func:`lcdicd_zoo.store.keys.fingerprint`
 keys the map-feature cache on them) plus a ``conf/proposal/<name>.yaml`` pointing at it; callers get
 boxes through :func:`proposal_boxes` (docs/architecture.md §6.1).
 """

@@ -65,7 +65,7 @@ def _exported_model(value: str | None) -> str | None:
             f"{path} holds no manifest.json (not an exported model) and no annotations.json (not a benchmark)"
         )
     from lcdicd_zoo.errors import UserError
-    from lcdicd_zoo.training.cache import cache_root
+    from lcdicd_zoo.store.keys import cache_root
     from lcdicd_zoo.training.cached_fit import named_benchmark_folder
 
     try:
@@ -80,7 +80,7 @@ def _benchmark_source(value: str | None) -> str | None:
     if value is None or (Path(value).expanduser() / "annotations.json").is_file():
         return None
     from lcdicd_zoo.errors import UserError
-    from lcdicd_zoo.training.cache import cache_root
+    from lcdicd_zoo.store.keys import cache_root
     from lcdicd_zoo.training.cached_fit import named_benchmark_folder
 
     try:

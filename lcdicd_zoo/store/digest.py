@@ -81,3 +81,8 @@ class StatIndex:
         tmp.write_text(json.dumps(self._entries, separators=(",", ":")), encoding="utf-8")
         tmp.replace(self.path)
         self._changed = False
+
+
+def file_digest(path: Path) -> str:
+    """The first 16 hex digits of ``path``'s sha256: a weights file's identity in a cache key."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]

@@ -15,15 +15,17 @@ import shutil
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 from lightning.pytorch.utilities import rank_zero_only
 
-from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.context import RunContext, Trainable
+from lcdicd_zoo.data.content import benchmark_fingerprint
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.store import obtain, read_manifest, verify_entry
-from lcdicd_zoo.training.cache import CacheEntry, benchmark_fingerprint, cache_root, check_given, config_key
+from lcdicd_zoo.store.entry import DamagedManifest
+from lcdicd_zoo.store.keys import CacheEntry, cache_root, config_key
 
 log = logging.getLogger(__name__)
 
@@ -31,30 +33,9 @@ log = logging.getLogger(__name__)
 DISPLAY_KEYS = ("enable_progress_bar", "enable_model_summary", "log_every_n_steps")
 
 
-class Trainable(Protocol):
-    """What the model cache needs of a trainable model (``conf/model/<name>.yaml`` builds one).
-
-    A model may also define ``check_data(bench)``, raising a :class:`~lcdicd_zoo.errors.UserError` when
-    the benchmark lacks what it learns from: ``train`` calls it before it writes anything."""
-
-    name: str  # the model's config name: its cache folder and ``train model=<name>``
-    checkpoint: str | None  # an exported folder (with manifest.json) to use instead of the cache
-
-    def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
-        """Everything the weights depend on besides the benchmark, the seed and the Trainer (JSON-able)."""
-        ...
-
-    def fit(
-        self, bench: Benchmark, context: RunContext, out: Path, run_dir: Path, checkpoints: Path
-    ) -> dict[str, Any] | None:
-        """Train, seeded from ``context.seed``; write the exported files into ``out``; return the
-        manifest's fields, or None when there is nothing to publish (``fast_dev_run``, or a DDP rank
-        other than 0). Logs go under ``run_dir``; Lightning checkpoints under ``checkpoints``, where a
-        fit finds the ``last.ckpt`` of a killed run and resumes from it."""
-        ...
-
-
 def cache_entry(model: Trainable, bench: Benchmark, context: RunContext) -> CacheEntry:
+    """``<cache>/models/<name>/<key>/``: the key hashes the benchmark's content, the seed, the Trainer
+    settings that change weights and the model's own ``key`` (docs/architecture.md §4)."""
     trainer = {k: v for k, v in sorted(context.trainer.items()) if k not in DISPLAY_KEYS}
     payload = {
         "model": model.name,
@@ -179,6 +160,23 @@ def _named_benchmark(value: str, key: str, context: RunContext) -> Benchmark:
     return load_benchmark(
         named_benchmark_folder(value, key, cache_root(context.cache_dir)), check_images=False
     )
+
+
+def check_given(folder: Path, key: str) -> dict[str, Any]:
+    """The manifest of a folder the user named (``<model>.checkpoint``), verified; UserError if unusable."""
+    try:
+        manifest = read_manifest(folder)
+    except DamagedManifest as exc:
+        raise UserError(f"{key}={folder}: {exc}") from exc
+    if manifest is None:
+        raise UserError(f"{key}={folder}: no manifest.json there (not an exported model)")
+    if "files" not in manifest:
+        log.warning("%s=%s: exported before file hashes were recorded; not verified", key, folder)
+        return manifest
+    verdict = verify_entry(folder)
+    if not verdict.ok:
+        raise UserError(f"{key}={folder}: damaged ({verdict.reason})")
+    return manifest
 
 
 def find_or_fit(model: Trainable, bench: Benchmark, context: RunContext) -> Path:

@@ -33,9 +33,11 @@ from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 from lcdicd_zoo.models.generic_ae.trainable import WEIGHTS, GenericAETrainable
 from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
+from lcdicd_zoo.store import read_manifest
+from lcdicd_zoo.store.keys import config_key
 from lcdicd_zoo.training import cache_entry, find_or_fit, fit
 from lcdicd_zoo.training.budget import Budget
-from lcdicd_zoo.training.cache import check_given, config_key, read_manifest
+from lcdicd_zoo.training.cached_fit import check_given
 
 log = logging.getLogger(__name__)
 

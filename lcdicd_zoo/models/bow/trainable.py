@@ -14,7 +14,7 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import crop_boxes, to_tensor
 from lcdicd_zoo.errors import UserError
-from lcdicd_zoo.models.bow.vocabulary import Detector, assign, describe, fit_words, idf_weights, word_counts
+from lcdicd_zoo.features.bow_vocabulary import Detector, assign, describe, fit_words, idf_weights, word_counts
 
 log = logging.getLogger(__name__)
 
@@ -102,9 +102,14 @@ class BowVocabTrainable:
         }
 
     @staticmethod
-    def load(folder: Path) -> tuple[torch.Tensor, torch.Tensor]:
+    def weights_file(folder: Path) -> Path:
+        """The vocabulary file of ``folder`` (a cache entry or a given ``checkpoint``)."""
+        return Path(folder) / VOCABULARY
+
+    @classmethod
+    def load(cls, folder: Path) -> tuple[torch.Tensor, torch.Tensor]:
         """(centres (k, d) float32, idf (k,) float64) of a fitted vocabulary folder."""
-        path = Path(folder) / VOCABULARY
+        path = cls.weights_file(folder)
         try:
             data = torch.load(path, map_location="cpu", weights_only=True)
             return data["centres"], data["idf"]

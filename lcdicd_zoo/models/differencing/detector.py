@@ -16,8 +16,8 @@ from lcdicd_zoo.models.differencing.pca_kmeans import pca_kmeans_score
 from lcdicd_zoo.models.differencing.pixel import change_magnitude, cva_score, pixel_difference
 from lcdicd_zoo.models.differencing.ssim import ssim_change
 from lcdicd_zoo.models.reference.detector import ReferenceDetector
-from lcdicd_zoo.models.reference.registration import HomographyRegistration
-from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval
+from lcdicd_zoo.registration.homography import HomographyRegistration
+from lcdicd_zoo.retrieval.reference import ReferenceRetrieval
 
 
 class PixelDiffDetector(ReferenceDetector):

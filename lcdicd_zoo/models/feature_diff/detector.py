@@ -22,8 +22,8 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.features.base import FeatureExtractor, require_feature_map
 from lcdicd_zoo.models.reference.detector import ReferenceDetector
-from lcdicd_zoo.models.reference.registration import HomographyRegistration
-from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval
+from lcdicd_zoo.registration.homography import HomographyRegistration
+from lcdicd_zoo.retrieval.reference import ReferenceRetrieval
 
 
 def feature_distance(maps: Tensor, size: tuple[int, int], normalize: bool = True) -> Tensor:

@@ -1,1 +1,1 @@
-"""The paper's generic autoencoder: network, training, cache recipe, ``generic_ae`` feature."""
+"""The paper's generic autoencoder: network, training, cache recipe (feature: ``features/generic_ae.py``)."""

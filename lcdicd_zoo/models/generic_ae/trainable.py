@@ -16,25 +16,30 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.datamodule import BenchmarkDataModule
 from lcdicd_zoo.data.format_v1 import Benchmark
-from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
+from lcdicd_zoo.models.exported import WEIGHTS, FeatureNetwork
 from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
-from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
+from lcdicd_zoo.models.generic_ae.weights import export_weights
 from lcdicd_zoo.training import fit
-from lcdicd_zoo.training.cache import read_manifest
 
 log = logging.getLogger(__name__)
 
-WEIGHTS = "model.pt"
 
-
-class GenericAETrainable:
+class GenericAETrainable(FeatureNetwork):
     """``conf/model/generic_ae.yaml``: a :class:`GenericAE` module config and its training budget.
 
     ``module`` stays a config (``_recursive_: false``) so every fit builds a fresh, seeded network.
     The key of the cache entry is the module config, ``max_epochs``, ``batch_size`` and
     ``val_fraction``; ``num_workers`` does not change the weights (seeded workers) and is not in it.
     """
+
+    network = ConvAutoencoder
+    graph_name = "generic_ae_feature"  # the paper's feature (``feature=generic_ae``) from a decoded image
+    graph_steps = "the AE's encoder, flattened, L2-normalised"
+
+    @staticmethod
+    def net_dim(net: ConvAutoencoder) -> int:
+        return int(net.feature_dim)
 
     def __init__(
         self,
@@ -96,30 +101,8 @@ class GenericAETrainable:
             "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
         }
 
-    @staticmethod
-    def weights_file(folder: Path) -> Path:
-        """The weights file exported into ``folder`` (a cache entry or a given ``checkpoint``)."""
-        return folder / (read_manifest(folder) or {}).get("weights", WEIGHTS)
-
-    @classmethod
-    def load(cls, folder: Path, map_location: str = "cpu") -> ConvAutoencoder:
-        return load_network(cls.weights_file(folder), map_location)
-
-    def onnx_graphs(self, folder: Path, samples: ExportSamples) -> list[OnnxGraph]:
-        """``generic_ae_feature.onnx``: the paper's feature (``feature=generic_ae``) from a decoded image."""
-        net = self.load(folder)
-        return [
-            feature_graph(
-                "generic_ae_feature",
-                NormalizedEncoder(net).eval(),
-                self.input_size,
-                samples,
-                "image: RGB uint8 (H, W, 3); boxes: (n, 4) float XYXY pixel boxes (e.g. grid5's) -> "
-                f"features (n, {net.feature_dim}): /255, each box cropped and resized to "
-                f"{list(self.input_size)} by roi_align (aligned, adaptive sampling), the AE's encoder, "
-                "flattened, L2-normalised",
-            )
-        ]
+    def graph_module(self, net: ConvAutoencoder) -> nn.Module:
+        return NormalizedEncoder(net).eval()
 
 
 class NormalizedEncoder(nn.Module):

@@ -8,8 +8,8 @@ from typing import Any
 
 import torch
 
+from lcdicd_zoo.models.exported import load_network_file
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
-from lcdicd_zoo.training.weights import load_network_file
 
 
 def export_weights(net: ConvAutoencoder, path: Path, extra: dict | None = None) -> Path:

@@ -1,1 +1,1 @@
-"""The LCD-ICD detector (the paper's method) and the map feature index it searches."""
+"""The LCD-ICD detector (the paper's method); the map index it searches is ``retrieval/map_index.py``."""

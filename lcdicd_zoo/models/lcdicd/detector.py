@@ -25,8 +25,11 @@ from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.fusion.pixel_cue import cell_distances, paste_cells
 from lcdicd_zoo.fusion.pooling import fuse_and_pool, fuse_and_pool_each
-from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_ragged, prepare_map_index
-from lcdicd_zoo.models.lcdicd.reference_parts import (
+from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth, reads_image
+from lcdicd_zoo.retrieval.database import FeatureDatabase
+from lcdicd_zoo.retrieval.index import DenseIndex, Found, MapIndex, NBNNWeights
+from lcdicd_zoo.retrieval.map_index import encode_batch, encode_ragged, prepare_map_index
+from lcdicd_zoo.retrieval.reference_parts import (
     ReferenceParts,
     map_boxes,
     mutual_matches,
@@ -34,9 +37,6 @@ from lcdicd_zoo.models.lcdicd.reference_parts import (
     reference_part_ranks,
     warp_boxes,
 )
-from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth, reads_image
-from lcdicd_zoo.retrieval.database import FeatureDatabase
-from lcdicd_zoo.retrieval.index import DenseIndex, Found, MapIndex, NBNNWeights
 
 log = logging.getLogger(__name__)
 

@@ -29,7 +29,7 @@ from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.features.base import FeatureExtractor, require_feature_map
 from lcdicd_zoo.models.differencing.filters import masked_blur
 from lcdicd_zoo.models.patch_knn.torch_model import greedy_coreset, nearest_distance, patch_features
-from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval, load_reference
+from lcdicd_zoo.retrieval.reference import ReferenceRetrieval, load_reference
 
 log = logging.getLogger(__name__)
 

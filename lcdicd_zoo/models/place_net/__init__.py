@@ -1,1 +1,2 @@
-"""``feature=place_net``: a learned, season-robust part feature (a small CNN, metric learning, train role)."""
+"""``feature=place_net``'s network: a small CNN learned by metric learning on the train role (the
+feature itself: ``features/place_net.py``)."""

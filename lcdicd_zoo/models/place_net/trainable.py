@@ -16,21 +16,18 @@ from torch.utils.data import DataLoader
 from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
-from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
+from lcdicd_zoo.models.exported import WEIGHTS, FeatureNetwork, load_network_file
 from lcdicd_zoo.models.place_net.crops import Augment, PlaceCrops, collate_classes, place_groups
 from lcdicd_zoo.models.place_net.lightning_model import PlaceNetModule
 from lcdicd_zoo.models.place_net.torch_model import PlaceNet
 from lcdicd_zoo.proposals import prepare_proposal
+from lcdicd_zoo.store.keys import key_config
 from lcdicd_zoo.training import fit
-from lcdicd_zoo.training.cache import read_manifest
-from lcdicd_zoo.training.weights import load_network_file
 
 log = logging.getLogger(__name__)
 
-WEIGHTS = "model.pt"
 
-
-class PlaceNetTrainable:
+class PlaceNetTrainable(FeatureNetwork):
     """``conf/model/place_net.yaml``: a :class:`PlaceNetModule` config, the proposal whose crops it
     learns from, the augmentation and the budget.
 
@@ -39,6 +36,10 @@ class PlaceNetTrainable:
     the batch. The cache key is the module config, the proposal config, ``augment``, ``max_epochs``
     and ``batch_classes``; ``num_workers`` does not change the weights (seeded workers).
     """
+
+    network = PlaceNet
+    graph_name = "place_net_feature"  # ``feature=place_net`` from a decoded image and its boxes
+    graph_steps = "PlaceNet (conv stages, pooling, linear), L2-normalised"
 
     def __init__(
         self,
@@ -62,7 +63,7 @@ class PlaceNetTrainable:
     def key(self, bench: Benchmark, context: RunContext) -> dict[str, Any]:
         return {
             "module": to_plain(self.module),
-            "proposal": to_plain(self.proposal),
+            "proposal": key_config(to_plain(self.proposal)),  # a moved proposal keeps its key
             "augment": None if self.augment is None else vars(self.augment),
             "max_epochs": self.max_epochs,
             "batch_classes": self.batch_classes,
@@ -109,31 +110,6 @@ class PlaceNetTrainable:
             "fit_seconds": seconds,
             "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
         }
-
-    @staticmethod
-    def weights_file(folder: Path) -> Path:
-        """The weights file exported into ``folder`` (a cache entry or a given ``checkpoint``)."""
-        return folder / (read_manifest(folder) or {}).get("weights", WEIGHTS)
-
-    @classmethod
-    def load(cls, folder: Path, map_location: str = "cpu") -> PlaceNet:
-        return load_network(cls.weights_file(folder), map_location)
-
-    def onnx_graphs(self, folder: Path, samples: ExportSamples) -> list[OnnxGraph]:
-        """``place_net_feature.onnx``: ``feature=place_net`` from a decoded image and its boxes."""
-        net = self.load(folder)
-        return [
-            feature_graph(
-                "place_net_feature",
-                net,
-                self.input_size,
-                samples,
-                "image: RGB uint8 (H, W, 3); boxes: (n, 4) float XYXY pixel boxes (e.g. grid5's) -> "
-                f"features (n, {net.dim}): /255, each box cropped and resized to {list(self.input_size)} "
-                "by roi_align (aligned, adaptive sampling), PlaceNet (conv stages, pooling, linear), "
-                "L2-normalised",
-            )
-        ]
 
 
 def export_weights(net: PlaceNet, path: Path) -> Path:

@@ -74,6 +74,10 @@ class ObjectnessNet(nn.Module):
         y = self.smooth(top)
         return Heads(self.heat(y), self.size(y), self.offset(y))
 
+    def detect(self, x: Tensor, k: int) -> tuple[Tensor, Tensor]:
+        """The ``k`` best boxes and scores of the one image ``x`` (1, 3, h, w) (:func:`decode`)."""
+        return decode(self(x), 0, k)
+
 
 def peaks(heat_logits: Tensor, k: int) -> tuple[Tensor, Tensor, Tensor, Tensor]:
     """The ``k`` best local maxima (3x3) of one (1, h, w) heat map: (scores, batch-free rows, cols,

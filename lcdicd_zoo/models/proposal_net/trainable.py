@@ -22,14 +22,12 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict
+from lcdicd_zoo.models.exported import WEIGHTS, StateDictNetwork
 from lcdicd_zoo.models.proposal_net.lightning_model import ProposalNet
 from lcdicd_zoo.models.proposal_net.torch_model import OUTPUT_STRIDE, ObjectnessNet
 from lcdicd_zoo.training import fit
-from lcdicd_zoo.training.cache import read_manifest
 
 log = logging.getLogger(__name__)
-
-WEIGHTS = "model.pt"
 
 
 def targets(boxes: np.ndarray, out_hw: tuple[int, int]) -> dict[str, torch.Tensor]:
@@ -135,7 +133,7 @@ def train_boxes(bench: Benchmark, input_size: tuple[int, int]) -> tuple[torch.Te
     return torch.stack(images), boxes, source
 
 
-class ProposalNetTrainable:
+class ProposalNetTrainable(StateDictNetwork):
     """``conf/model/proposal_net.yaml``: a :class:`ProposalNet` module config and its training budget.
 
     ``module`` stays a config (``_recursive_: false``) so every fit builds a fresh, seeded network.
@@ -209,10 +207,9 @@ class ProposalNetTrainable:
             "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
         }
 
-    def load(self, folder: Path) -> ObjectnessNet:
-        """The trained network exported into ``folder`` (a cache entry or a given ``checkpoint``)."""
-        path = Path(folder) / (read_manifest(Path(folder)) or {}).get("weights", WEIGHTS)
-        return self.load_file(path, f"{path}")
+    def check_data(self, bench: Benchmark) -> None:
+        """Object boxes or train pairs to learn from (:func:`box_source`), else a UserError."""
+        box_source(bench)
 
     def load_file(self, path: Path, what: str) -> ObjectnessNet:
         """A network of this config with the state dict in ``path`` (``{"state_dict": ...}`` or bare)."""

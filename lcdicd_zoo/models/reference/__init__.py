@@ -1,1 +1,2 @@
-"""What the reference-based baselines share: the retrieval step, registration, and the detector frame."""
+"""What the reference-based baselines share: the detector frame (retrieval step and registration: their
+own role folders, ``retrieval/reference.py`` and ``registration/``)."""

@@ -1,10 +1,11 @@
 """The frame of every reference-based baseline: find the references, register them, compare, pool.
 
-Per query (architecture §6.10): the hypotheses from :class:`~.retrieval.ReferenceRetrieval` (the GT
-reference alone in the GT-viewpoint setting); for each of the best ``retrieval.top`` of them, the reference
-at the query's size (:func:`~.retrieval.load_reference`), optionally registered to the query
-(:class:`~.registration.HomographyRegistration`; a failed registration falls back to the unaligned
-reference, with a logged warning and a count in ``metrics.json``), then the subclass's
+Per query (architecture §6.10): the hypotheses from
+:class:`~lcdicd_zoo.retrieval.reference.ReferenceRetrieval` (the GT reference alone in the
+GT-viewpoint setting); for each of the best ``retrieval.top`` of them, the reference at the query's
+size (:func:`~lcdicd_zoo.retrieval.reference.load_reference`), optionally registered to the query
+(:class:`~lcdicd_zoo.registration.homography.HomographyRegistration`; a failed registration falls
+back to the unaligned reference, with a logged warning and a count in ``metrics.json``), then the subclass's
 :meth:`ReferenceDetector.pair_loc`; pixels the warped reference does not cover get ``uncovered_loc``;
 the maps are pooled pixel-wise (``pooling``, min by default, as LCD-ICD pools). Every
 hypothesis is returned, so LCD recall is reported for the baseline as for LCD-ICD.
@@ -33,14 +34,14 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
-from lcdicd_zoo.models.reference.registration import (
+from lcdicd_zoo.registration.homography import (
     HomographyRegistration,
     Keypoints,
     grey,
     to_uint8,
     warp_to_query,
 )
-from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval, load_reference_rgb
+from lcdicd_zoo.retrieval.reference import ReferenceRetrieval, load_reference_rgb
 
 log = logging.getLogger(__name__)
 

@@ -19,10 +19,10 @@ from torch import Tensor
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.models.reference.detector import ReferenceDetector
-from lcdicd_zoo.models.reference.registration import HomographyRegistration
-from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval
 from lcdicd_zoo.models.siamese.torch_model import change_probability
 from lcdicd_zoo.models.siamese.trainable import SiameseTrainable
+from lcdicd_zoo.registration.homography import HomographyRegistration
+from lcdicd_zoo.retrieval.reference import ReferenceRetrieval
 from lcdicd_zoo.training import find_or_fit
 
 

@@ -21,17 +21,15 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.export import ExportSamples, OnnxGraph
-from lcdicd_zoo.features.base import file_digest
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict
+from lcdicd_zoo.models.exported import WEIGHTS, StateDictNetwork
 from lcdicd_zoo.models.siamese.data import ChangePairs, PairAugment, pair_weights
 from lcdicd_zoo.models.siamese.lightning_model import SiameseModule
 from lcdicd_zoo.models.siamese.torch_model import PairGraph, change_probability, weights_path
+from lcdicd_zoo.store.digest import file_digest
 from lcdicd_zoo.training import fit
-from lcdicd_zoo.training.cache import read_manifest
 
 log = logging.getLogger(__name__)
-
-WEIGHTS = "model.pt"
 
 
 def require_train_pairs(bench: Benchmark, name: str) -> None:
@@ -44,7 +42,7 @@ def require_train_pairs(bench: Benchmark, name: str) -> None:
         )
 
 
-class SiameseTrainable:
+class SiameseTrainable(StateDictNetwork):
     """``conf/model/<fc_siam_diff|fc_siam_conc|siam_resnet>.yaml``: a :class:`SiameseModule` config,
     the size pairs are trained and predicted at, the augmentation, the sampling and the budget.
 
@@ -132,16 +130,6 @@ class SiameseTrainable:
             "fit_seconds": seconds,
             "final_metrics": {k: float(v) for k, v in trainer.callback_metrics.items()},
         }
-
-    @staticmethod
-    def weights_file(folder: Path) -> Path:
-        """The weights file exported into ``folder`` (a cache entry or a given ``checkpoint``)."""
-        return Path(folder) / (read_manifest(Path(folder)) or {}).get("weights", WEIGHTS)
-
-    def load(self, folder: Path) -> torch.nn.Module:
-        """The trained network exported into ``folder``, in eval mode."""
-        path = self.weights_file(folder)
-        return self.load_file(path, str(path))
 
     def load_file(self, path: Path, what: str) -> torch.nn.Module:
         """A network of this config with the state dict in ``path``; another architecture's or shape's

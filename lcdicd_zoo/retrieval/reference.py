@@ -2,7 +2,7 @@
 
 In the GT-viewpoint setting the GT reference is the single hypothesis (no search). In the
 simultaneous setting :class:`ReferenceRetrieval` searches the query's database with LCD-ICD's own
-machinery — the cached map index (:func:`~lcdicd_zoo.models.lcdicd.map_index.prepare_map_index`) and
+machinery — the cached map index (:func:`~lcdicd_zoo.retrieval.map_index.prepare_map_index`) and
 NBNN (:func:`~lcdicd_zoo.retrieval.lcd_search`) — and returns the ``n_hypotheses`` best map images,
 best first (architecture §6.10). ``retrieval=lcd`` uses the run's proposals and feature (so its
 hypotheses are LCD-ICD's); ``retrieval=global`` the full image only, i.e. the nearest neighbours of
@@ -23,9 +23,9 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import Query
 from lcdicd_zoo.features.base import FeatureExtractor
-from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_ragged, prepare_map_index
 from lcdicd_zoo.proposals.base import proposal_boxes, reads_image
 from lcdicd_zoo.retrieval.database import FeatureDatabase, lcd_search
+from lcdicd_zoo.retrieval.map_index import encode_batch, encode_ragged, prepare_map_index
 
 
 class ReferenceRetrieval:

@@ -8,15 +8,11 @@ from typing import Any
 import torch
 import torch.nn.functional as F
 
-from lcdicd_zoo.context import RunContext
-from lcdicd_zoo.data.format_v1 import Benchmark
-from lcdicd_zoo.errors import UserError
-from lcdicd_zoo.features.base import FeatureExtractor, file_digest
-from lcdicd_zoo.models.generic_ae.trainable import GenericAETrainable
-from lcdicd_zoo.training import find_or_fit
+from lcdicd_zoo.context import LearnedWeights
+from lcdicd_zoo.features.learned import LearnedNetworkFeature
 
 
-class GenericAEFeature(FeatureExtractor):
+class GenericAEFeature(LearnedNetworkFeature):
     """Crops resized to the AE input; feature = flattened bottleneck (L2-normalised if ``normalize``).
 
     ``prepare`` takes the weights from ``generic_ae.checkpoint``, else the model cache for this
@@ -25,11 +21,12 @@ class GenericAEFeature(FeatureExtractor):
     ``map_layers`` (1-based; several are resized to the shallowest one's grid and concatenated).
     """
 
+    dim_attr = "feature_dim"  # ConvAutoencoder's name for its bottleneck length
+
     def __init__(
-        self, model: GenericAETrainable, normalize: bool = True, map_layers: Sequence[int] = (2,)
+        self, model: LearnedWeights, normalize: bool = True, map_layers: Sequence[int] = (2,)
     ) -> None:
-        super().__init__()
-        self.model = model
+        super().__init__(model)
         self.input_size, self.dim = model.input_size, model.feature_dim
         self.normalize = bool(normalize)
         self.map_layers = tuple(int(i) for i in map_layers)
@@ -40,39 +37,21 @@ class GenericAEFeature(FeatureExtractor):
         factor = 2 ** len(channels)
         # the flattened bottleneck's (C, h, w) order (ConvAutoencoder.encode): fusion=*_cells reads it
         self.cell_layout = (int(channels[-1]), self.input_size[0] // factor, self.input_size[1] // factor)
-        self.net = None
-        self.weights_digest: str | None = None
 
-    def prepare(self, bench: Benchmark, context: RunContext) -> None:
-        folder = find_or_fit(self.model, bench, context)
-        self.net = self.model.load(folder).to(context.device)
-        self.weights_digest = file_digest(self.model.weights_file(folder))
-        if self.net.input_size != self.input_size or self.net.feature_dim != self.dim:
-            raise UserError(
-                f"{folder}: network does not match {self.model.name}.module.net in the config (trained "
-                f"at input_size {list(self.net.input_size)}, dim {self.net.feature_dim}; the config: "
-                f"{list(self.input_size)}, {self.dim})"
-            )
-
-    def fingerprint(self) -> dict[str, Any]:
-        if self.weights_digest is None:
-            raise RuntimeError("prepare() first: the fingerprint includes the weights")
-        return {"model": self.model.name, "weights": self.weights_digest, "normalize": self.normalize}
+    def settings(self) -> dict[str, Any]:
+        return {"normalize": self.normalize}
 
     @torch.no_grad()
     def forward(self, crops: torch.Tensor) -> torch.Tensor:
-        if self.net is None:
-            raise RuntimeError("prepare() first: no weights loaded")
-        return self.net.encode(crops, normalize=self.normalize)
+        return self.loaded_net().encode(crops, normalize=self.normalize)
 
     @torch.no_grad()
     def feature_map(self, images: torch.Tensor) -> torch.Tensor:
         """(B, 3, H, W) in [0, 1] -> (B, C, h, w): encoder activations at the AE's input size."""
-        if self.net is None:
-            raise RuntimeError("prepare() first: no weights loaded")
+        net = self.loaded_net()
         x = F.interpolate(images, size=self.input_size, mode="bilinear", align_corners=False, antialias=True)
         maps, stage = [], 0
-        for layer in self.net.encoder:  # conv, norm, ReLU per stage
+        for layer in net.encoder:  # conv, norm, ReLU per stage
             x = layer(x)
             if isinstance(layer, torch.nn.ReLU):
                 stage += 1

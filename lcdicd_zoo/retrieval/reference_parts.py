@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from lcdicd_zoo.configs import fingerprint
+from lcdicd_zoo.data.content import benchmark_fingerprint
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
@@ -30,7 +30,7 @@ from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.retrieval.nbnn import part_distances
 from lcdicd_zoo.store import obtain
-from lcdicd_zoo.training.cache import benchmark_fingerprint, cache_root, config_key
+from lcdicd_zoo.store.keys import cache_root, config_key, fingerprint
 
 BOXES = "boxes.pt"
 ALIGNMENTS = ("parts", "identity")

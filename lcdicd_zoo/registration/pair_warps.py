@@ -1,10 +1,12 @@
 """Each query's GT reference registered to the query once per eval, for temporal consistency.
 
 The engine's :class:`~lcdicd_zoo.evaluation.temporal.PairWarper`: a map drawn in the reference's
-frame (a method's swapped map) is resized to the query's size, as :func:`~.retrieval.load_reference`
-resizes the reference, and warped by the homography that registers the reference to the query
-(:class:`~.registration.HomographyRegistration`, estimated on the images once per pair and reused
-by every method). Where registration fails, the map is compared unwarped (logged, counted).
+frame (a method's swapped map) is resized to the query's size, as
+:func:`~lcdicd_zoo.retrieval.reference.load_reference` resizes the reference, and warped by the
+homography that registers the reference to the query
+(:class:`~lcdicd_zoo.registration.homography.HomographyRegistration`, estimated on the images
+once per pair and reused by every method). Where registration fails, the map is compared unwarped
+(logged, counted).
 """
 
 from __future__ import annotations
@@ -18,8 +20,8 @@ from torch import Tensor
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
-from lcdicd_zoo.models.reference.registration import HomographyRegistration, to_uint8, warp_to_query
-from lcdicd_zoo.models.reference.retrieval import load_reference
+from lcdicd_zoo.registration.homography import HomographyRegistration, to_uint8, warp_to_query
+from lcdicd_zoo.retrieval.reference import load_reference
 
 log = logging.getLogger(__name__)
 

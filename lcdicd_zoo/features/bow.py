@@ -2,22 +2,20 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import torch
 
-from lcdicd_zoo.context import RunContext
-from lcdicd_zoo.data.format_v1 import Benchmark
+from lcdicd_zoo.context import LearnedWeights, RunContext
 from lcdicd_zoo.errors import UserError
-from lcdicd_zoo.features.base import FeatureExtractor, file_digest
-from lcdicd_zoo.models.bow.trainable import VOCABULARY, BowVocabTrainable
-from lcdicd_zoo.models.bow.vocabulary import assign, describe, tfidf, word_counts
-from lcdicd_zoo.training import find_or_fit
+from lcdicd_zoo.features.bow_vocabulary import assign, describe, tfidf, word_counts
+from lcdicd_zoo.features.learned import LearnedFeature
 
 
-class BowFeature(FeatureExtractor):
+class BowFeature(LearnedFeature):
     """Crops at the vocabulary's ``size``; feature = the ``words``-long tf-idf histogram
-    (:mod:`lcdicd_zoo.models.bow.vocabulary`; a crop without keypoints: the zero vector).
+    (:mod:`lcdicd_zoo.features.bow_vocabulary`; a crop without keypoints: the zero vector).
 
     ``prepare`` takes the vocabulary from ``bow_vocab.checkpoint``, else the model cache for this
     benchmark and config, else fits it on the train images (unless ``eval.train_missing=false``).
@@ -29,28 +27,26 @@ class BowFeature(FeatureExtractor):
         "which an ONNX graph cannot hold; hog, colour_hist, thumbnail, torchvision and generic_ae can"
     )
 
-    def __init__(self, vocabulary: BowVocabTrainable) -> None:
-        super().__init__()
+    def __init__(self, vocabulary: LearnedWeights) -> None:
+        super().__init__(vocabulary)
         self.vocabulary = vocabulary
         self.input_size, self.dim = vocabulary.size, vocabulary.words
         self.centres: torch.Tensor | None = None
         self.idf: torch.Tensor | None = None
-        self.digest: str | None = None
 
-    def prepare(self, bench: Benchmark, context: RunContext) -> None:
-        folder = find_or_fit(self.vocabulary, bench, context)
-        self.centres, self.idf = self.vocabulary.load(folder)
-        self.digest = file_digest(folder / VOCABULARY)
+    def use(self, loaded: Any, folder: Path, context: RunContext) -> None:
+        self.centres, self.idf = loaded
         if self.centres.shape != (self.dim, self.vocabulary.detector.dim):
             raise UserError(f"{folder}: vocabulary does not match {self.vocabulary.name} in the config")
 
     def fingerprint(self) -> dict[str, Any]:
-        if self.digest is None:
+        # its own keys (not LearnedFeature's): the map-feature cache keys of bow stay what they were
+        if self.weights_digest is None:
             raise RuntimeError("prepare() first: the fingerprint includes the vocabulary")
         settings = self.vocabulary.settings()
         return {
             "name": "bow",
-            "vocabulary": self.digest,
+            "vocabulary": self.weights_digest,
             "detector": settings["detector"],
             "size": settings["size"],
         }

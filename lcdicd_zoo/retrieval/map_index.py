@@ -4,7 +4,7 @@ Cache entry: ``<cache>/features/map-<key>/features.pt`` with ``ids`` (M,), ``fea
 float32 and, when part counts differ per image (a ragged map), ``valid`` (M, n) bool, where the key
 hashes the benchmark's content (annotations and images), the extractor's fingerprint (config and
 weights) and the proposal method's config
-(:func:`lcdicd_zoo.configs.fingerprint`), so a second ``eval`` does not re-encode the map and any
+(:func:`lcdicd_zoo.store.keys.fingerprint`), so a second ``eval`` does not re-encode the map and any
 change re-encodes it. The entry's manifest records that payload and the file's sha256; it is verified
 on every load and built by one process at a time (:func:`lcdicd_zoo.store.obtain`).
 """
@@ -21,8 +21,8 @@ from typing import Any
 import torch
 from tqdm.auto import tqdm
 
-from lcdicd_zoo.configs import fingerprint
 from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.data.content import benchmark_fingerprint
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
@@ -31,7 +31,7 @@ from lcdicd_zoo.proposals.base import prepare_proposal, proposal_boxes, reads_gr
 from lcdicd_zoo.proposals.grid import crop_boxes
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.store import obtain
-from lcdicd_zoo.training.cache import benchmark_fingerprint, cache_root, config_key
+from lcdicd_zoo.store.keys import cache_root, config_key, fingerprint
 
 FEATURES = "features.pt"
 

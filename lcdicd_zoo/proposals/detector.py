@@ -24,23 +24,34 @@ import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import torch
 from torch import Tensor, nn
 from torchvision.ops import batched_nms, clip_boxes_to_image, nms
 
-from lcdicd_zoo.context import RunContext
+from lcdicd_zoo.context import LearnedWeights, RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import ConfigError, UserError
-from lcdicd_zoo.features.base import file_digest
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict, torchvision_weights
-from lcdicd_zoo.models.proposal_net.torch_model import ObjectnessNet, decode
-from lcdicd_zoo.models.proposal_net.trainable import WEIGHTS, ProposalNetTrainable, box_source
 from lcdicd_zoo.proposals.base import as_boxes, grid5_rows
-from lcdicd_zoo.training import find_or_fit
+from lcdicd_zoo.store.digest import file_digest
+from lcdicd_zoo.store.keys import class_key
 
 OWN = "proposal_net"
+
+
+@runtime_checkable
+class ProposalTrainable(LearnedWeights, Protocol):
+    """What ``architecture=proposal_net`` needs of its trainable (``models/proposal_net/trainable.py``)."""
+
+    def load_file(self, path: Path, what: str) -> nn.Module:
+        """A network of this config with the state dict in ``path``; a UserError naming ``what`` if not."""
+        ...
+
+    def check_data(self, bench: Benchmark) -> None:
+        """A UserError if ``bench`` has nothing to train the network on."""
+        ...
 
 
 def _is_path(weights: str) -> bool:
@@ -51,7 +62,7 @@ def _is_path(weights: str) -> bool:
 class DetectorProposals:
     """grid5 plus at most ``top_k`` detections scoring ``>= score_threshold``, after class-agnostic NMS."""
 
-    model: Any = None  # the ProposalNetTrainable (``${proposal_net}``): its net's shape and cache entry
+    model: Any = None  # the proposal_net trainable (``${proposal_net}``): its net's shape and cache entry
     architecture: str = OWN  # proposal_net, or a torchvision.models.detection builder name
     weights: str | None = None  # null: proposal_net trained on the train role; a state-dict path; DEFAULT
     score_threshold: float = 0.02  # detections scoring below this are dropped (conf/proposal/detector.yaml)
@@ -77,16 +88,16 @@ class DetectorProposals:
                 f"proposal.weights={self.weights}: proposal_net has no torchvision weights; use null "
                 "(trained on the train role) or a state-dict file"
             )
-        if self.architecture == OWN and not isinstance(self.model, ProposalNetTrainable):
+        if self.architecture == OWN and not isinstance(self.model, ProposalTrainable):
             raise ConfigError("proposal.model: expected the proposal_net model config (${proposal_net})")
 
     # ------------------------------------------------------------------------------------ the network
 
     def check_data(self, bench: Benchmark) -> None:
-        """Training proposal_net needs object boxes or train pairs (:func:`box_source`): refused before
+        """Training proposal_net needs object boxes or train pairs (its ``check_data``): refused before
         any component of the run trains; given weights need nothing."""
         if self.architecture == OWN and self.weights is None and not self.model.checkpoint:
-            box_source(bench)
+            self.model.check_data(bench)
 
     def prepare(self, bench: Benchmark | None, context: RunContext) -> None:
         """Load the network (find or train proposal_net with ``weights=null``) once."""
@@ -101,8 +112,8 @@ class DetectorProposals:
             if self.weights is None:
                 if bench is None:
                     raise UserError("proposal.weights=null trains proposal_net on a benchmark; none given")
-                folder = find_or_fit(self.model, bench, context)
-                return self.model.load(folder), f"trained:{file_digest(folder / WEIGHTS)}"
+                folder = context.weights(self.model, bench)
+                return self.model.load(folder), f"trained:{file_digest(self.model.weights_file(folder))}"
             path = Path(str(self.weights)).expanduser()
             return self.model.load_file(path, f"proposal.weights={path}"), f"file:{self._digest(path)}"
         return self._torchvision(), f"{self.architecture}:{self._weights_name()}"
@@ -142,9 +153,8 @@ class DetectorProposals:
         """The map-feature cache key: the post-processing and the weights actually loaded."""
         if self._weights_id is None:
             raise RuntimeError("prepare() first: the fingerprint includes the weights")
-        cls = type(self)
         return {
-            "_target_": f"{cls.__module__}.{cls.__qualname__}",
+            "_target_": class_key(self),  # its path before the move (store.keys.KEYED_AS)
             **{
                 f.name: getattr(self, f.name)
                 for f in dataclasses.fields(self)
@@ -162,12 +172,12 @@ class DetectorProposals:
             raise RuntimeError("prepare() first: no proposal network loaded")
         h, w = int(image.shape[-2]), int(image.shape[-1])
         dev = next(self._net.parameters()).device
-        if isinstance(self._net, ObjectnessNet):
+        if self.architecture == OWN:  # the net is proposal_net's ObjectnessNet
             ih, iw = self._net.input_size
             x = torch.nn.functional.interpolate(
                 image[None].to(dev, torch.float32), size=(ih, iw), mode="area"
             )  # as the train images were resized (cv2's INTER_AREA)
-            boxes, scores = decode(self._net(x), 0, self.candidates)
+            boxes, scores = self._net.detect(x, self.candidates)
             boxes = boxes * torch.tensor([w / iw, h / ih, w / iw, h / ih], device=dev)
             return boxes.double().cpu(), scores.double().cpu()
         out = self._net([image.to(dev, torch.float32)])[0]
