@@ -46,6 +46,20 @@ def test_every_conf_target_resolves() -> None:
         assert hasattr(importlib.import_module(module), name), target
 
 
+def test_the_leaderboards_learned_parts_name_real_classes() -> None:
+    """``leaderboard.LEARNED_RETRIEVAL`` is keyed by class path: a move that missed it would switch the
+    check off silently, so each key must import and name a class of that role."""
+    import importlib
+
+    from lcdicd_zoo.commands.leaderboard import LEARNED_RETRIEVAL
+
+    assert len(LEARNED_RETRIEVAL) == 3
+    for target in LEARNED_RETRIEVAL:
+        module, _, name = target.rpartition(".")
+        assert module.startswith(("lcdicd_zoo.features.", "lcdicd_zoo.proposals.")), target
+        assert hasattr(importlib.import_module(module), name), target
+
+
 def test_config_key_is_the_sha256_of_canonical_json() -> None:
     """Worked by hand: {"b": [1, 2], "a": "x"} is written sorted and without spaces,
     ``{"a":"x","b":[1,2]}``; the key is its sha256's first 16 hex digits."""
