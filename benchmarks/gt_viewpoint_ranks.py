@@ -19,7 +19,7 @@ from hydra import compose, initialize_config_dir
 
 from lcdicd_zoo.cli import config_dir
 from lcdicd_zoo.commands.eval import build
-from lcdicd_zoo.evaluation.engine import to_tensor
+from lcdicd_zoo.evaluation.protocol.engine import to_tensor
 
 
 def main(overrides: list[str]) -> None:

@@ -20,10 +20,10 @@ from pathlib import Path
 import torch
 
 from lcdicd_zoo.evaluation.inputs import as_loc_map
-from lcdicd_zoo.evaluation.lcd_metrics import lcd_metrics
-from lcdicd_zoo.evaluation.pixel_metrics import PixelHistogram
-from lcdicd_zoo.evaluation.sampling import CandidateSampler
-from lcdicd_zoo.evaluation.topx import TopXAccumulator
+from lcdicd_zoo.evaluation.metrics.lcd_metrics import lcd_metrics
+from lcdicd_zoo.evaluation.metrics.pixel_metrics import PixelHistogram
+from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler
+from lcdicd_zoo.evaluation.protocol.topx import TopXAccumulator
 
 
 def _boxes(gen: torch.Generator, height: int, width: int) -> torch.Tensor:

@@ -23,7 +23,7 @@ from typing import Any
 
 import yaml
 
-from lcdicd_zoo.evaluation.sweeps import load_jobs, table_a
+from lcdicd_zoo.evaluation.reports.sweeps import load_jobs, table_a
 from lcdicd_zoo.training.budget import Budget
 from lcdicd_zoo.training.cache import cache_root
 

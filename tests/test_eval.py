@@ -16,13 +16,13 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import load_benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.evaluation.engine import (
+from lcdicd_zoo.evaluation.inputs import ProtocolInputError
+from lcdicd_zoo.evaluation.protocol.engine import (
     EvalSettings,
     evaluate_method,
     sample_query_candidates,
     select_queries,
 )
-from lcdicd_zoo.evaluation.inputs import ProtocolInputError
 from lcdicd_zoo.models.sanity.detector import OracleDetector, RandomDetector
 
 
@@ -157,7 +157,7 @@ def test_oracle_is_perfect_once_the_cut_holds_every_box(tiny_benchmark) -> None:
     res = _run(OracleDetector(), tiny_benchmark, settings).topx
     # cells touching a box, over all cells: once X exceeds this, every box cell is selected
     from lcdicd_zoo.data.boxes import box_mask
-    from lcdicd_zoo.evaluation.cells import cell_scores
+    from lcdicd_zoo.evaluation.protocol.cells import cell_scores
 
     box_cells = total = 0
     for q in tiny_benchmark.by_role("query"):

@@ -11,8 +11,8 @@ import pytest
 import torch
 from sklearn.metrics import f1_score, jaccard_score, precision_recall_curve, precision_score, recall_score
 
-from lcdicd_zoo.evaluation.aupro import AUPROAccumulator, partial_auc
-from lcdicd_zoo.evaluation.box_ap import (
+from lcdicd_zoo.evaluation.metrics.aupro import AUPROAccumulator, partial_auc
+from lcdicd_zoo.evaluation.metrics.box_ap import (
     DetectionAccumulator,
     box_iou_matrix,
     detect_changes,
@@ -20,9 +20,9 @@ from lcdicd_zoo.evaluation.box_ap import (
     voc_ap,
     voc_true_positives,
 )
-from lcdicd_zoo.evaluation.pixel_confusion import PixelConfusion, ratios
-from lcdicd_zoo.evaluation.regions import box_regions
-from lcdicd_zoo.evaluation.thresholds import ScoreRange
+from lcdicd_zoo.evaluation.metrics.pixel_confusion import PixelConfusion, ratios
+from lcdicd_zoo.evaluation.metrics.regions import box_regions
+from lcdicd_zoo.evaluation.metrics.thresholds import ScoreRange
 
 T = torch.tensor
 

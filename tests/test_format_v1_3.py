@@ -21,7 +21,7 @@ from lcdicd_zoo.data.format_v1 import (
 )
 from lcdicd_zoo.data.masks import changes_mask, rle_encode
 from lcdicd_zoo.data.summary import report_text
-from lcdicd_zoo.evaluation.regions import query_truth
+from lcdicd_zoo.evaluation.metrics.regions import query_truth
 
 
 def _v13(root: Path) -> dict:
@@ -75,7 +75,7 @@ def test_train_pair_mask_hand_worked(tmp_path: Path) -> None:
 
 
 def test_changes_mask_is_the_query_ground_truth_rule(tmp_path: Path) -> None:
-    """The helper a train pair's mask uses gives a query's ground-truth union (evaluation/regions.py)
+    """The helper a train pair's mask uses gives a query's ground-truth union (evaluation/metrics/regions.py)
     on the small benchmark's queries, fractional boxes and a segmentation included."""
     root = tmp_path / "b"
     data = write_small_benchmark(root)

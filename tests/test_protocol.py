@@ -413,7 +413,7 @@ def test_input_order_and_mixed_dtypes_do_not_matter() -> None:
 def test_batched_scoring_equals_per_query(monkeypatch: pytest.MonkeyPatch) -> None:
     """Queries of mixed sizes scored in tiny batches (one query per batch) give the same per-object
     coverage and IoU as the default large batches, and both equal the per-query box functions."""
-    import lcdicd_zoo.evaluation.topx as topx
+    import lcdicd_zoo.evaluation.protocol.topx as topx
 
     gen = torch.Generator().manual_seed(11)
     sizes = [(20, 30), (17, 25), (20, 30), (33, 8), (17, 25)]

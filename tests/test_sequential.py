@@ -10,8 +10,8 @@ from helpers import compose
 
 from lcdicd_zoo.commands.eval import run as run_eval
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.evaluation.engine import latency_percentiles
-from lcdicd_zoo.evaluation.sequential import sequential_plan, session_order
+from lcdicd_zoo.evaluation.protocol.engine import latency_percentiles
+from lcdicd_zoo.evaluation.protocol.sequential import sequential_plan, session_order
 
 
 def test_plan_orders_by_session_then_id_and_sees_only_earlier_sessions(tiny_benchmark) -> None:

@@ -9,7 +9,7 @@ import pytest
 from helpers import compose
 
 from lcdicd_zoo.cli import config_dir
-from lcdicd_zoo.evaluation.sweeps import (
+from lcdicd_zoo.evaluation.reports.sweeps import (
     best_per_axis,
     comparison_table,
     mean_accuracy,

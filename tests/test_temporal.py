@@ -11,8 +11,8 @@ import torch
 
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
-from lcdicd_zoo.evaluation.locstore import LocStore
-from lcdicd_zoo.evaluation.temporal import (
+from lcdicd_zoo.evaluation.metrics.locstore import LocStore
+from lcdicd_zoo.evaluation.metrics.temporal import (
     TemporalSettings,
     auroc,
     swapped_query,
@@ -102,7 +102,7 @@ def test_swapping_compares_the_query_map_with_the_reference_map(tiny_benchmark) 
     its swapped map the reference's: the IoU per pair is that of their top-20 % sets, computed here
     naively with numpy (sort, k-th value, set operations), and the two AUROCs are those of the two
     channels against the query's change regions."""
-    from lcdicd_zoo.evaluation.regions import query_truth
+    from lcdicd_zoo.evaluation.metrics.regions import query_truth
 
     bench = tiny_benchmark
     queries = sorted(im.id for im in bench.by_role("query"))[:3]

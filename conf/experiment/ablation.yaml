@@ -25,6 +25,6 @@ hydra:
     subdir: ${hydra.job.num}  # one folder per arm (its config is in metrics.json)
   callbacks:
     comparison:
-      _target_: lcdicd_zoo.evaluation.sweeps.ComparisonCallback
+      _target_: lcdicd_zoo.evaluation.reports.sweeps.ComparisonCallback
       method: lcdicd
       best: 2    # write ablation_best.txt: the best two options per axis (the stage-2 choice)

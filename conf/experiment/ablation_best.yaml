@@ -27,5 +27,5 @@ hydra:
     subdir: ${hydra.job.num}  # one folder per combination (its config is in metrics.json)
   callbacks:
     comparison:
-      _target_: lcdicd_zoo.evaluation.sweeps.ComparisonCallback
+      _target_: lcdicd_zoo.evaluation.reports.sweeps.ComparisonCallback
       method: lcdicd

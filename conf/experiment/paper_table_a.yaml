@@ -24,4 +24,4 @@ hydra:
     subdir: ${hydra.job.num}  # one folder per column (its config is in metrics.json)
   callbacks:
     table_a:
-      _target_: lcdicd_zoo.evaluation.sweeps.TableACallback
+      _target_: lcdicd_zoo.evaluation.reports.sweeps.TableACallback

@@ -26,7 +26,10 @@ from lcdicd_zoo.data.format_v1 import Benchmark, load_benchmark
 from lcdicd_zoo.data.source import LoadReport, load_from_config
 from lcdicd_zoo.detector import ChangeDetector
 from lcdicd_zoo.errors import ConfigError, UserError
-from lcdicd_zoo.evaluation.engine import (
+from lcdicd_zoo.evaluation.metrics.field_metrics import FieldSettings
+from lcdicd_zoo.evaluation.metrics.regions import uses_segmentation
+from lcdicd_zoo.evaluation.metrics.temporal import TemporalSettings
+from lcdicd_zoo.evaluation.protocol.engine import (
     EvalSettings,
     MethodResult,
     Predictor,
@@ -34,13 +37,10 @@ from lcdicd_zoo.evaluation.engine import (
     sample_query_candidates,
     select_queries,
 )
-from lcdicd_zoo.evaluation.field_metrics import FieldSettings
-from lcdicd_zoo.evaluation.figures import write_figures
-from lcdicd_zoo.evaluation.regions import uses_segmentation
-from lcdicd_zoo.evaluation.reports import report_text, result_tables, write_per_object, write_tables
-from lcdicd_zoo.evaluation.run_metrics import build_metrics, write_metrics
-from lcdicd_zoo.evaluation.sequential import sequential_plan
-from lcdicd_zoo.evaluation.temporal import TemporalSettings
+from lcdicd_zoo.evaluation.protocol.sequential import sequential_plan
+from lcdicd_zoo.evaluation.reports.figures import write_figures
+from lcdicd_zoo.evaluation.reports.run_metrics import build_metrics, write_metrics
+from lcdicd_zoo.evaluation.reports.tables import report_text, result_tables, write_per_object, write_tables
 from lcdicd_zoo.models.reference.pair_warps import GTPairWarps
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
@@ -397,7 +397,7 @@ def predictor_of(cfg: DictConfig) -> Predictor | None:
     devices = cfg.trainer.get("devices", 1)
     if devices in (1, "1", None):
         return None
-    from lcdicd_zoo.evaluation.distributed import lightning_predictor
+    from lcdicd_zoo.evaluation.protocol.distributed import lightning_predictor
 
     return lightning_predictor(to_plain(cfg.trainer))
 

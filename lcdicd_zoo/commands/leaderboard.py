@@ -30,7 +30,7 @@ from lcdicd_zoo.configs import config_dir
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.errors import ConfigError, UserError
-from lcdicd_zoo.evaluation.run_metrics import write_metrics
+from lcdicd_zoo.evaluation.reports.run_metrics import write_metrics
 from lcdicd_zoo.models.place_net.crops import place_groups
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.tables import Table

@@ -34,9 +34,9 @@ from lcdicd_zoo.data.image_folder import folder_map, image_files
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import ChangeDetector, Query
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.evaluation.box_ap import detect_changes
+from lcdicd_zoo.evaluation.metrics.box_ap import detect_changes
 from lcdicd_zoo.evaluation.inputs import as_loc_map
-from lcdicd_zoo.evaluation.thresholds import ScoreRange
+from lcdicd_zoo.evaluation.metrics.thresholds import ScoreRange
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
 

@@ -225,7 +225,7 @@ def region_mask(segmentation: Any, bbox: Sequence[float], height: int, width: in
 def changes_mask(annotations: Sequence[Any], height: int, width: int) -> np.ndarray:
     """Bool (H, W): the union of the annotations' regions (objects with ``bbox`` and ``segmentation``,
     e.g. :class:`~lcdicd_zoo.data.format_v1.Annotation`): each one's segmentation where it has one,
-    else its box's pixels. The ground-truth rule of a query (``evaluation/regions.py``) and of a train
+    else its box's pixels. The ground-truth rule of a query (``evaluation/metrics/regions.py``) and of a train
     pair (``Benchmark.train_pair_mask``)."""
     boxes = [a.bbox for a in annotations if a.segmentation is None]
     # the boxes in one vectorised union; only the few masks are decoded one by one

@@ -1,19 +1,15 @@
-"""The evaluation protocol: top-X,Y accuracy, LCD metrics, pixel metrics, per-query candidate sets.
+"""The evaluation: top-X,Y accuracy, LCD metrics, pixel metrics, per-query candidate sets.
 
-Pure functions and small dataclasses on torch tensors; they know nothing of how a method works.
-Exact definitions are in each module's docstring: :mod:`.cells` (grid), :mod:`.boxes` (pixel
-membership, coverage, IoU), :mod:`.topx` (K, tie-breaking, accuracy), :mod:`.lcd_metrics`,
-:mod:`.pixel_metrics` (labels, normalisation), :mod:`.sampling` (sampling rule).
+Three rooms (docs/architecture.md §7): :mod:`.protocol` (what is asked of a method and how it is
+run: candidates, the engine, cells and the top-X cut), :mod:`.metrics` (what its answers score:
+LCD, pixel, the field's metrics, temporal consistency) and :mod:`.reports` (what is written);
+:mod:`.inputs` holds the input checks all three share. Pure functions and small dataclasses on
+torch tensors; they know nothing of how a method works. Exact definitions are in each module's
+docstring: :mod:`.protocol.cells` (grid), :mod:`.protocol.boxes` (pixel membership, coverage, IoU),
+:mod:`.protocol.topx` (K, tie-breaking, accuracy), :mod:`.metrics.lcd_metrics`,
+:mod:`.metrics.pixel_metrics` (labels, normalisation), :mod:`.protocol.sampling` (sampling rule).
 """
 
-from lcdicd_zoo.evaluation.boxes import (
-    box_areas,
-    box_coverage,
-    box_iou,
-    box_pixel_ranges,
-    selected_pixels_in_boxes,
-)
-from lcdicd_zoo.evaluation.cells import cell_extents, cell_scores, cells_to_pixels, grid_shape
 from lcdicd_zoo.evaluation.inputs import (
     ProtocolInputError,
     as_boxes,
@@ -22,8 +18,8 @@ from lcdicd_zoo.evaluation.inputs import (
     benchmark_boxes,
     benchmark_sizes,
 )
-from lcdicd_zoo.evaluation.lcd_metrics import LCDResult, gt_rank, lcd_metrics
-from lcdicd_zoo.evaluation.pixel_metrics import (
+from lcdicd_zoo.evaluation.metrics.lcd_metrics import LCDResult, gt_rank, lcd_metrics
+from lcdicd_zoo.evaluation.metrics.pixel_metrics import (
     PixelHistogram,
     PixelMetrics,
     box_mask,
@@ -31,8 +27,16 @@ from lcdicd_zoo.evaluation.pixel_metrics import (
     histogram_metrics,
     score_range,
 )
-from lcdicd_zoo.evaluation.sampling import CandidateSampler, sample_candidate_sets, sample_candidates
-from lcdicd_zoo.evaluation.topx import (
+from lcdicd_zoo.evaluation.protocol.boxes import (
+    box_areas,
+    box_coverage,
+    box_iou,
+    box_pixel_ranges,
+    selected_pixels_in_boxes,
+)
+from lcdicd_zoo.evaluation.protocol.cells import cell_extents, cell_scores, cells_to_pixels, grid_shape
+from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler, sample_candidate_sets, sample_candidates
+from lcdicd_zoo.evaluation.protocol.topx import (
     FRACTIONS,
     MODES,
     THRESHOLDS,

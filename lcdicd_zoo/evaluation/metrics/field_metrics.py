@@ -12,12 +12,12 @@ from typing import Any
 
 from torch import Tensor
 
-from lcdicd_zoo.evaluation.aupro import AUPROAccumulator, AUPROResult
-from lcdicd_zoo.evaluation.box_ap import APResult, DetectionAccumulator
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
-from lcdicd_zoo.evaluation.pixel_confusion import ConfusionResult, PixelConfusion
-from lcdicd_zoo.evaluation.regions import QueryTruth
-from lcdicd_zoo.evaluation.thresholds import ScoreRange
+from lcdicd_zoo.evaluation.metrics.aupro import AUPROAccumulator, AUPROResult
+from lcdicd_zoo.evaluation.metrics.box_ap import APResult, DetectionAccumulator
+from lcdicd_zoo.evaluation.metrics.pixel_confusion import ConfusionResult, PixelConfusion
+from lcdicd_zoo.evaluation.metrics.regions import QueryTruth
+from lcdicd_zoo.evaluation.metrics.thresholds import ScoreRange
 
 
 @dataclass(frozen=True)

@@ -18,8 +18,8 @@ import numpy as np  # noqa: E402
 
 from lcdicd_zoo.data.format_v1 import Benchmark, write_image  # noqa: E402
 from lcdicd_zoo.data.preview import CHANGE_COLOURS, draw_query  # noqa: E402
-from lcdicd_zoo.evaluation.engine import MethodResult  # noqa: E402
-from lcdicd_zoo.evaluation.reports import criterion_label  # noqa: E402
+from lcdicd_zoo.evaluation.protocol.engine import MethodResult  # noqa: E402
+from lcdicd_zoo.evaluation.reports.tables import criterion_label  # noqa: E402
 
 
 def plot_accuracy(results: Sequence[MethodResult], path: Path) -> Path:

@@ -26,14 +26,6 @@ from typing import Any
 import torch
 from torch import Tensor
 
-from lcdicd_zoo.evaluation.boxes import (
-    CONNECTIVITY,
-    box_areas,
-    box_iou,
-    box_pixel_ranges,
-    selected_pixels_in_boxes,
-)
-from lcdicd_zoo.evaluation.cells import _check_cell_px, cell_scores
 from lcdicd_zoo.evaluation.inputs import (
     ProtocolInputError,
     as_boxes,
@@ -43,6 +35,14 @@ from lcdicd_zoo.evaluation.inputs import (
     check_thresholds,
     lookup_size,
 )
+from lcdicd_zoo.evaluation.protocol.boxes import (
+    CONNECTIVITY,
+    box_areas,
+    box_iou,
+    box_pixel_ranges,
+    selected_pixels_in_boxes,
+)
+from lcdicd_zoo.evaluation.protocol.cells import _check_cell_px, cell_scores
 
 FRACTIONS = (5, 10, 15, 20)
 THRESHOLDS = (0.5, 0.25)

@@ -1,7 +1,7 @@
 """Pixel AUROC and AP of LoC maps against box masks (beyond the paper), in bounded memory.
 
 - Labels: a pixel is positive iff it belongs to any annotated box of its query (pixel membership
-  as in :mod:`.boxes`), or, in the engine, to the region of any annotation (its segmentation where
+  as in :mod:`..protocol.boxes`), or, in the engine, to the region of any annotation (its segmentation where
   it has one, :mod:`.regions`); all other pixels of the evaluated queries are negative.
 - Normalisation (label-free): scores are binned into ``num_bins`` equal-width bins over
   [lo, hi] = the global min and max LoC of all evaluated maps, found in a first pass that reads no

@@ -2,10 +2,11 @@
 
 The engine knows only the :class:`~lcdicd_zoo.detector.ChangeDetector` interface. For each method
 it prepares the detector once, asks it for every query's LoC map (and hypotheses), validates each
-answer, and feeds the protocol: top-X,Y accuracy (:mod:`.topx`), LCD metrics (:mod:`.lcd_metrics`),
-pixel AUROC / AP (:mod:`.pixel_metrics`) and the field's metrics (:mod:`.field_metrics`). LoC maps
-are validated here, once, at this boundary: the accumulators take them as they are. On an LCD-only
-benchmark (``info.changes_annotated: false``) only LCD is scored, so only retrieving methods run.
+answer, and feeds the protocol's top-X,Y accuracy (:mod:`.topx`) and the metrics room: LCD metrics
+(:mod:`..metrics.lcd_metrics`), pixel AUROC / AP (:mod:`..metrics.pixel_metrics`) and the field's
+metrics (:mod:`..metrics.field_metrics`). LoC maps are validated here, once, at this boundary: the
+accumulators take them as they are. On an LCD-only benchmark (``info.changes_annotated: false``)
+only LCD is scored, so only retrieving methods run.
 """
 
 from __future__ import annotations
@@ -27,15 +28,20 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Prediction, Query
-from lcdicd_zoo.evaluation.field_metrics import FieldAccumulator, FieldMetrics, FieldSettings
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
-from lcdicd_zoo.evaluation.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
-from lcdicd_zoo.evaluation.locstore import LocStore
-from lcdicd_zoo.evaluation.pixel_metrics import PixelHistogram, PixelMetrics
-from lcdicd_zoo.evaluation.regions import query_truth, uses_segmentation
-from lcdicd_zoo.evaluation.sampling import CandidateSampler
-from lcdicd_zoo.evaluation.temporal import PairWarper, TemporalResult, TemporalSettings, temporal_consistency
-from lcdicd_zoo.evaluation.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
+from lcdicd_zoo.evaluation.metrics.field_metrics import FieldAccumulator, FieldMetrics, FieldSettings
+from lcdicd_zoo.evaluation.metrics.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
+from lcdicd_zoo.evaluation.metrics.locstore import LocStore
+from lcdicd_zoo.evaluation.metrics.pixel_metrics import PixelHistogram, PixelMetrics
+from lcdicd_zoo.evaluation.metrics.regions import query_truth, uses_segmentation
+from lcdicd_zoo.evaluation.metrics.temporal import (
+    PairWarper,
+    TemporalResult,
+    TemporalSettings,
+    temporal_consistency,
+)
+from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler
+from lcdicd_zoo.evaluation.protocol.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
 
 log = logging.getLogger(__name__)
 
@@ -156,7 +162,7 @@ def predict_query(
 
 
 #: ``(detector, query ids in order, one query's prediction) -> answers in that order``: in this
-#: process (the default) or sharded over processes (``evaluation.distributed``)
+#: process (the default) or sharded over processes (``evaluation.protocol.distributed``)
 Predictor = Callable[[ChangeDetector, Sequence[int], Callable[[int], Answer]], Iterable[Answer]]
 
 

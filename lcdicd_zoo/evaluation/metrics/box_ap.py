@@ -27,7 +27,7 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.data.masks import components
-from lcdicd_zoo.evaluation.thresholds import ScoreRange
+from lcdicd_zoo.evaluation.metrics.thresholds import ScoreRange
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ import torch.distributed as dist
 from torch.utils.data import DataLoader
 
 from lcdicd_zoo.detector import ChangeDetector
-from lcdicd_zoo.evaluation.engine import Answer
+from lcdicd_zoo.evaluation.protocol.engine import Answer
 
 
 class _Predict(L.LightningModule):
@@ -34,7 +34,7 @@ class _Predict(L.LightningModule):
 
 
 def lightning_predictor(trainer_cfg: Mapping[str, Any]) -> Callable[..., Iterable[Answer] | None]:
-    """A :data:`~lcdicd_zoo.evaluation.engine.Predictor` that runs ``trainer.predict`` with the given
+    """A :data:`~lcdicd_zoo.evaluation.protocol.engine.Predictor` that runs ``trainer.predict`` with the given
     Trainer settings (``accelerator``, ``devices``, ``strategy``); None on ranks other than 0."""
 
     def predict(

@@ -14,7 +14,7 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.data.boxes import box_pixel_ranges
-from lcdicd_zoo.evaluation.cells import _check_cell_px, cell_extents, grid_shape
+from lcdicd_zoo.evaluation.protocol.cells import _check_cell_px, cell_extents, grid_shape
 
 __all__ = ["box_areas", "box_coverage", "box_iou", "box_pixel_ranges", "selected_pixels_in_boxes"]
 

@@ -24,7 +24,7 @@ from typing import Any
 import torch
 from torch import Tensor
 
-from lcdicd_zoo.evaluation.thresholds import ScoreRange
+from lcdicd_zoo.evaluation.metrics.thresholds import ScoreRange
 
 
 def ratios(tp: Tensor, fp: Tensor, fn: Tensor) -> dict[str, Tensor]:

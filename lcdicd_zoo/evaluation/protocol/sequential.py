@@ -18,7 +18,7 @@ import torch
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
-from lcdicd_zoo.evaluation.sampling import CandidateSampler
+from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler
 
 
 def session_order(bench: Benchmark) -> dict[str, int]:

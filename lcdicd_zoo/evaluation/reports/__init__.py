@@ -1,0 +1,6 @@
+"""The reports room: what an eval run writes (docs/architecture.md §7).
+
+Result tables, the per-object CSV and the printed report (:mod:`.tables`), figures and overlays
+(:mod:`.figures`), ``metrics.json`` (:mod:`.run_metrics`), and the tables that aggregate a Hydra
+sweep's jobs (:mod:`.sweeps`).
+"""
