@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -348,7 +348,39 @@ def load_benchmark(root: str | Path, *, check_images: bool = True) -> Benchmark:
 
 
 def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
-    """Validate the JSON content of ``annotations.json`` (``path`` is only used in messages)."""
+    """Validate the JSON content of ``annotations.json`` (``path`` is only used in messages).
+
+    One reader per record kind, in the file's order of dependence: ``info`` (the version decides
+    what the rest may hold), images, categories, annotations (on images, of categories), pairs (of
+    images), train pairs (of train images, of categories); the first bad record stops the read."""
+    info, version = _parse_info(data, path)
+    images = _parse_images(data, path)
+    by_id = {im.id: im for im in images}
+    categories = _parse_categories(data, path)
+    cat_ids = {cat.id for cat in categories}
+    annotations = _parse_annotations(data, path, by_id, cat_ids, version)
+    n_changes = sum(a.change is not None for a in annotations)  # train object boxes are no changes
+    if info.get("changes_annotated", True) is False and n_changes:
+        raise FormatError(
+            f"{path}: info.changes_annotated is false (an LCD-only benchmark) but there are "
+            f"{n_changes} annotations of changes"
+        )
+    pairs = _parse_pairs(data, path, images, by_id)
+    train_pairs = []
+    if "train_pairs" in data:
+        train_pairs = _parse_train_pairs(data, path, by_id, cat_ids, _since(version, "1.3"))
+    return Benchmark(root, info, images, categories, annotations, pairs, train_pairs)
+
+
+def _since(version: str, first: str) -> bool:
+    """Whether a file of ``version`` may hold what ``first`` added: each version holds everything
+    the ones before do."""
+    return READABLE_VERSIONS.index(version) >= READABLE_VERSIONS.index(first)
+
+
+def _parse_info(data: dict, path: Path) -> tuple[dict, str]:
+    """The ``info`` object and its version (one of :data:`READABLE_VERSIONS`, as a string);
+    ``changes_annotated``, where given, is a bool in a version of at least 1.1."""
     info = data.get("info")
     if not isinstance(info, dict):
         raise FormatError(f"{path}: top-level key 'info' missing or not an object")
@@ -358,16 +390,18 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
             f"{path}: info.version is {info.get('version')!r}; this reader reads versions "
             f"{list(READABLE_VERSIONS)}"
         )
-    is_1_1 = version in ("1.1", "1.2", "1.3")  # each version holds everything the ones before do
-    is_1_2 = version in ("1.2", "1.3")
-    is_1_3 = version == "1.3"
     annotated = info.get("changes_annotated", True)
-    if "changes_annotated" in info and (not is_1_1 or not isinstance(annotated, bool)):
+    if "changes_annotated" in info and (not _since(version, "1.1") or not isinstance(annotated, bool)):
         raise FormatError(
             f"{path}: info.changes_annotated must be true or false and needs info.version '1.1', "
             f"got {annotated!r} in version {version!r}"
         )
+    return info, version
 
+
+def _parse_images(data: dict, path: Path) -> list[ImageRecord]:
+    """The ``images`` section: unique ids, relative file names inside the folder, positive sizes,
+    a known role."""
     images: list[ImageRecord] = []
     seen: dict[int, int] = {}
     for i, rec in enumerate(_section(path, data, "images")):
@@ -391,8 +425,11 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         if role not in ROLES:
             raise c.fail("role", f"unknown role {role!r}; expected one of {list(ROLES)}")
         images.append(ImageRecord(iid, file_name, width, height, session, place, role))
-    by_id = {im.id: im for im in images}
+    return images
 
+
+def _parse_categories(data: dict, path: Path) -> list[Category]:
+    """The ``categories`` section: unique ids, a name each."""
     categories: list[Category] = []
     cat_seen: set[int] = set()
     for i, rec in enumerate(_section(path, data, "categories")):
@@ -402,7 +439,17 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
             raise c.fail("id", f"duplicate category id {cid}")
         cat_seen.add(cid)
         categories.append(Category(cid, c.get("name", str)))
+    return categories
 
+
+def _parse_annotations(
+    data: dict, path: Path, by_id: Mapping[int, ImageRecord], categories: set[int], version: str
+) -> list[Annotation]:
+    """The ``annotations`` section: a query's changes (a change kind of its version) and, since 1.2,
+    a train image's object boxes (change null); never on a map image; boxes inside their image,
+    segmentations (1.1) inside their box."""
+    is_1_1 = _since(version, "1.1")
+    kinds = CHANGE_KINDS if is_1_1 else CHANGE_KINDS_1_0
     annotations: list[Annotation] = []
     ann_seen: set[int] = set()
     for i, rec in enumerate(_section(path, data, "annotations")):
@@ -421,12 +468,11 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
                 f"image {image_id} has role 'map'; changes annotate query images, object boxes train images",
             )
         category_id = c.get("category_id", int)
-        if category_id not in cat_seen:
+        if category_id not in categories:
             raise c.fail("category_id", f"no category with id {category_id}")
         xyxy, area = _box_and_area(c, im)
         iscrowd = c.get("iscrowd", int) if "iscrowd" in rec else 0
         change = c.get("change", str, nullable=True)
-        kinds = CHANGE_KINDS if is_1_1 else CHANGE_KINDS_1_0
         if im.role == "train":  # an object box for proposal training: there is no reference to change against
             if change is not None:
                 raise c.fail(
@@ -434,7 +480,7 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
                     f"image {image_id} is a train image: its annotations are object boxes with change null, "
                     f"got {change!r}",
                 )
-            if not is_1_2:
+            if not _since(version, "1.2"):
                 raise c.fail("change", "object boxes on train images (change null) need info.version '1.2'")
         elif change is None:
             raise c.fail(
@@ -451,13 +497,13 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
         x0, y0, x1, y1 = xyxy
         bbox = (x0, y0, x1 - x0, y1 - y0)
         annotations.append(Annotation(aid, image_id, category_id, bbox, area, change, iscrowd, segmentation))
-    n_changes = sum(a.change is not None for a in annotations)  # train object boxes are no changes
-    if annotated is False and n_changes:
-        raise FormatError(
-            f"{path}: info.changes_annotated is false (an LCD-only benchmark) but there are "
-            f"{n_changes} annotations of changes"
-        )
+    return annotations
 
+
+def _parse_pairs(
+    data: dict, path: Path, images: Sequence[ImageRecord], by_id: Mapping[int, ImageRecord]
+) -> list[Pair]:
+    """The ``pairs`` section: each query image paired with exactly one map image (its GT reference)."""
     pairs: list[Pair] = []
     paired: dict[int, int] = {}
     for i, rec in enumerate(_section(path, data, "pairs")):
@@ -482,9 +528,7 @@ def parse_benchmark(data: dict, root: Path, path: Path) -> Benchmark:
             raise FormatError(
                 f"{path}: images id={im.id}: query image has no entry in 'pairs' (exactly one needed)"
             )
-
-    train_pairs = _parse_train_pairs(data, path, by_id, cat_seen, is_1_3) if "train_pairs" in data else []
-    return Benchmark(root, info, images, categories, annotations, pairs, train_pairs)
+    return pairs
 
 
 def _parse_train_pairs(
