@@ -18,6 +18,7 @@ import json
 import logging
 import time
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,10 +33,10 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord, read_rgb, write_image
 from lcdicd_zoo.data.image_folder import folder_map, image_files
 from lcdicd_zoo.data.tensors import to_tensor
-from lcdicd_zoo.detector import ChangeDetector, Query
+from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.evaluation.metrics.box_ap import detect_changes
 from lcdicd_zoo.evaluation.inputs import as_loc_map
+from lcdicd_zoo.evaluation.metrics.box_ap import detect_changes
 from lcdicd_zoo.evaluation.metrics.thresholds import ScoreRange
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.training.trainer import trainer_kwargs
@@ -130,7 +131,46 @@ def build_detector(cfg: DictConfig) -> ChangeDetector:
     return detector
 
 
-def run(cfg: DictConfig) -> dict[str, Any]:
+@dataclass
+class PredictPlan:
+    """Everything a run needs before the first prediction."""
+
+    out_dir: Path
+    name: str  # the method's name, as ``changes.json`` records it
+    detector: ChangeDetector
+    context: RunContext
+    query: Path  # ``query=``: an image or a folder
+    queries: list[Path]  # every query image, in path order
+    images: list[np.ndarray]  # their RGB, decoded before any work
+    bench: Benchmark  # the map (a format-v1 folder)
+    map_ids: torch.Tensor  # every map image id: each query's database
+    threshold: float | None  # ``predict.threshold``: the change boxes' cut, when given
+    tau: float  # ``predict.tau``: else the cut at this fraction of the run's LoC range
+
+
+@dataclass
+class Answer:
+    """One query's prediction and its validated LoC map (float32, the query's size)."""
+
+    pred: Prediction
+    loc: torch.Tensor
+    seconds: float
+
+
+@dataclass
+class PredictRun:
+    """Every query's answer, the run's LoC range and the threshold its change boxes are cut at."""
+
+    answers: list[Answer]  # in the order of ``PredictPlan.queries``
+    prepare_s: float
+    rng: ScoreRange
+    threshold: float
+    rule: str  # how the threshold was chosen, in words
+
+
+def build(cfg: DictConfig) -> PredictPlan:
+    """Check the config and build the detector, decode every query, and turn the map into a
+    format-v1 folder; no model is prepared yet."""
     validate("predict", cfg)  # every key before any work (the Python API; the CLI checked it already)
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -158,91 +198,123 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         trainer=trainer,
         cache_dir=cfg.cache_dir,
     )
+    p = cfg.predict
+    threshold = float(p.threshold) if p.threshold is not None else None
+    return PredictPlan(
+        out_dir, name, detector, context, query, queries, images, bench, map_ids, threshold, float(p.tau)
+    )
+
+
+def predict(plan: PredictPlan) -> PredictRun:
+    """Prepare the detector, ask it for every query's LoC map (validated here), and fix the
+    threshold: ``predict.threshold``, or ``predict.tau`` of the run's LoC range."""
     t0 = time.perf_counter()
-    detector.prepare(bench, context)
+    plan.detector.prepare(plan.bench, plan.context)
     prepare_s = time.perf_counter() - t0
 
-    first_id = max(im.id for im in bench.images) + 1
-    preds = []
-    for i, (path, rgb) in enumerate(zip(queries, images, strict=True)):
+    first_id = max(im.id for im in plan.bench.images) + 1  # query ids after every map-folder id
+    answers = []
+    for i, (path, rgb) in enumerate(zip(plan.queries, plan.images, strict=True)):
         h, w = rgb.shape[:2]
         rec = ImageRecord(first_id + i, str(path), w, h, "query", None, "query")
         t = time.perf_counter()
-        pred = detector.predict(Query(rec, to_tensor(rgb), map_ids, None))
+        pred = plan.detector.predict(Query(rec, to_tensor(rgb), plan.map_ids, None))
         total = time.perf_counter() - t
         loc = as_loc_map(rec.id, pred.loc.detach().cpu(), (h, w)).to(torch.float32)
-        preds.append((pred, loc, total))
-    lo = min(float(loc.min()) for _, loc, _ in preds)
-    hi = max(float(loc.max()) for _, loc, _ in preds)
+        answers.append(Answer(pred, loc, total))
+    lo = min(float(a.loc.min()) for a in answers)
+    hi = max(float(a.loc.max()) for a in answers)
     rng = ScoreRange(lo, hi)
-    p = cfg.predict
-    threshold = float(p.threshold) if p.threshold is not None else rng.absolute(float(p.tau))
-    rule = "given" if p.threshold is not None else f"lo + {float(p.tau):g} (hi - lo) of this run's LoC range"
+    given = plan.threshold is not None
+    threshold = plan.threshold if given else rng.absolute(plan.tau)
+    rule = "given" if given else f"lo + {plan.tau:g} (hi - lo) of this run's LoC range"
+    return PredictRun(answers, prepare_s, rng, threshold, rule)
 
+
+def changes_of(loc: torch.Tensor, threshold: float) -> tuple[list[dict[str, Any]], np.ndarray]:
+    """The change boxes cut from ``loc`` at ``threshold``, highest score first (stable), and their
+    ``[x, y, w, h]`` boxes in component order (what the overlay draws)."""
+    det = detect_changes(loc, threshold)
+    order = torch.sort(det.scores, descending=True, stable=True).indices
+    areas = torch.bincount(det.labels.flatten(), minlength=det.scores.numel() + 1)[1:]
+    changes = [
+        {"bbox": det.boxes[k].tolist(), "score": float(det.scores[k]), "area_px": int(areas[k])}
+        for k in order.tolist()
+    ]
+    return changes, det.boxes.numpy()
+
+
+def hypotheses_of(
+    pred: Prediction, bench: Benchmark
+) -> tuple[list[dict[str, Any]] | None, np.ndarray | None]:
+    """A retrieving method's hypotheses (rank, map id, image, score) and its best one's RGB; None
+    and None for a method that does not retrieve."""
+    if pred.hypothesis_ids is None:
+        return None, None
+    ids = pred.hypothesis_ids.reshape(-1).tolist()
+    scores = pred.hypothesis_scores.reshape(-1).tolist() if pred.hypothesis_scores is not None else None
+    hyps = [
+        {
+            "rank": r + 1,
+            "map_id": int(mid),
+            "map_image": str(bench.path_of(int(mid))),
+            "score": None if scores is None else float(scores[r]),
+        }
+        for r, mid in enumerate(ids)
+    ]
+    return hyps, (bench.load_image(int(ids[0])) if ids else None)
+
+
+def write(plan: PredictPlan, run: PredictRun) -> dict[str, Any]:
+    """Per query ``loc.npy``, ``overlay.png`` and ``changes.json`` in its own folder, then
+    ``predictions.json``; returns what ``predictions.json`` holds."""
+    out_dir, rng, threshold = plan.out_dir, run.rng, run.threshold
+    folders = output_names(plan.queries, plan.query if plan.query.is_dir() else None)
     summary = []
-    for path, rgb, folder, (pred, loc, total) in zip(
-        queries, images, output_names(queries, query if query.is_dir() else None), preds, strict=True
-    ):
+    for path, rgb, folder, a in zip(plan.queries, plan.images, folders, run.answers, strict=True):
         qdir = out_dir / folder
         qdir.mkdir(parents=True, exist_ok=True)
-        np.save(qdir / "loc.npy", loc.numpy())
-        det = detect_changes(loc, threshold)
-        order = torch.sort(det.scores, descending=True, stable=True).indices
-        areas = torch.bincount(det.labels.flatten(), minlength=det.scores.numel() + 1)[1:]
-        changes = [
-            {"bbox": det.boxes[k].tolist(), "score": float(det.scores[k]), "area_px": int(areas[k])}
-            for k in order.tolist()
-        ]
-        hyps = None
-        ref_rgb = None
-        if pred.hypothesis_ids is not None:
-            ids = pred.hypothesis_ids.reshape(-1).tolist()
-            scores = (
-                pred.hypothesis_scores.reshape(-1).tolist() if pred.hypothesis_scores is not None else None
-            )
-            hyps = [
-                {
-                    "rank": r + 1,
-                    "map_id": int(mid),
-                    "map_image": str(bench.path_of(int(mid))),
-                    "score": None if scores is None else float(scores[r]),
-                }
-                for r, mid in enumerate(ids)
-            ]
-            ref_rgb = bench.load_image(int(ids[0])) if ids else None
-        write_image(qdir / "overlay.png", overlay(rgb, loc.numpy(), rng, det.boxes.numpy(), ref_rgb))
+        np.save(qdir / "loc.npy", a.loc.numpy())
+        changes, boxes = changes_of(a.loc, threshold)
+        hyps, ref_rgb = hypotheses_of(a.pred, plan.bench)
+        write_image(qdir / "overlay.png", overlay(rgb, a.loc.numpy(), rng, boxes, ref_rgb))
         record = {
             "query": str(path),
             "size": {"width": rgb.shape[1], "height": rgb.shape[0]},
-            "method": name,
+            "method": plan.name,
             "loc": {
                 "file": "loc.npy",
-                "min": float(loc.min()),
-                "max": float(loc.max()),
-                "run_range": [lo, hi],
+                "min": float(a.loc.min()),
+                "max": float(a.loc.max()),
+                "run_range": [rng.lo, rng.hi],
                 "higher": "more likely changed",
             },
-            "threshold": {"value": threshold, "rule": rule},
+            "threshold": {"value": threshold, "rule": run.rule},
             "changes": changes,
             "hypotheses": hyps,
             "timings_ms": {
-                "predict": 1000 * total,
-                **{k: 1000 * v for k, v in sorted(pred.timings.items())},
-                "prepare_once": 1000 * prepare_s,
+                "predict": 1000 * a.seconds,
+                **{k: 1000 * v for k, v in sorted(a.pred.timings.items())},
+                "prepare_once": 1000 * run.prepare_s,
             },
         }
         (qdir / "changes.json").write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
         summary.append({"query": str(path), "folder": str(qdir), "changes": len(changes)})
         best = f"; best hypothesis {hyps[0]['map_image']}" if hyps else ""
-        print(f"{path}: {len(changes)} change boxes, {1000 * total:.1f} ms{best} -> {qdir}")
+        print(f"{path}: {len(changes)} change boxes, {1000 * a.seconds:.1f} ms{best} -> {qdir}")
     result = {
-        "method": name,
-        "map": str(bench.root),
+        "method": plan.name,
+        "map": str(plan.bench.root),
         "threshold": threshold,
-        "threshold_rule": rule,
-        "prepare_s": prepare_s,
+        "threshold_rule": run.rule,
+        "prepare_s": run.prepare_s,
         "queries": summary,
     }
     (out_dir / PREDICTIONS).write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     print(f"outputs: {out_dir}")
     return result
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    plan = build(cfg)
+    return write(plan, predict(plan))
