@@ -52,7 +52,7 @@ class ChangeDetector(ABC):
     reads_ground_truth: bool = False
     #: whether its map of a (query, GT reference) pair is defined with the two images exchanged (the
     #: reference asked as a query, the query as its given reference): temporal consistency is measured
-    #: for these methods only (``evaluation.metrics.temporal``)
+    #: for these methods only (``evaluation.protocol.temporal``)
     swaps: bool = False
 
     def prepare(self, bench: Benchmark, context: RunContext) -> None:  # noqa: B027 - optional hook

@@ -289,3 +289,48 @@ def test_thresholds_are_exact_on_float32_maps() -> None:
     assert got.tolist() == (loc.double() >= 0.1).tolist() and got.tolist()[0] == (not below)
     bins = ScoreRange(0.0, 1.0).bins(torch.tensor([0.0, 0.4999, 0.5, 1.0, 2.0, -1.0]), 2)
     assert bins.tolist() == [0, 0, 1, 1, 1, 0]
+
+
+# ------------------------------------------------------------------------------ the pass over the maps
+
+
+def test_score_maps_is_each_accumulator_fed_alone(small_benchmark) -> None:
+    """``score_maps`` (the engine's one pass) gives what a PixelHistogram and a FieldAccumulator fed
+    the same maps one by one give, to the bit; a metric not asked for is None.
+
+    By hand, the second case: with the field's metrics off and pixel metrics on, the field result is
+    None and the pixel result equals the lone histogram's."""
+    from dataclasses import asdict
+
+    from lcdicd_zoo.data.format_v1 import load_benchmark
+    from lcdicd_zoo.evaluation.inputs import benchmark_boxes
+    from lcdicd_zoo.evaluation.metrics.field_metrics import FieldAccumulator, FieldSettings
+    from lcdicd_zoo.evaluation.metrics.passes import score_maps
+    from lcdicd_zoo.evaluation.metrics.pixel_metrics import PixelHistogram
+    from lcdicd_zoo.evaluation.metrics.regions import query_truth, uses_segmentation
+
+    bench = load_benchmark(small_benchmark)
+    queries = sorted(im.id for im in bench.by_role("query"))
+    gen = torch.Generator().manual_seed(0)
+    maps = [(q, torch.rand(bench.image(q).height, bench.image(q).width, generator=gen)) for q in queries]
+    lo, hi = min(float(m.min()) for _, m in maps), max(float(m.max()) for _, m in maps)
+    boxes = benchmark_boxes(bench, queries)
+    field = FieldSettings(num_bins=50)
+
+    hist = PixelHistogram(lo, hi)
+    acc = FieldAccumulator(field, lo, hi, regions=uses_segmentation(bench, queries))
+    for q, m in maps:
+        truth = query_truth(bench, q)
+        hist.add(q, m, boxes[q], mask=truth.union)
+        acc.add(m, truth)
+    want_px, want_field = hist.result(), acc.result()
+
+    got_px, got_field = score_maps(bench, queries, maps, lo, hi, boxes, pixel_metrics=True, field=field)
+    assert asdict(got_px) == asdict(want_px)
+    assert got_field.summary() == want_field.summary()
+
+    off = FieldSettings(enabled=False)
+    px_only = score_maps(bench, queries, maps, lo, hi, boxes, pixel_metrics=True, field=off)
+    assert px_only[1] is None and asdict(px_only[0]) == asdict(want_px)
+    field_only = score_maps(bench, queries, maps, lo, hi, boxes, pixel_metrics=False, field=field)
+    assert field_only[0] is None and field_only[1].summary() == want_field.summary()

@@ -11,8 +11,8 @@ import torch
 
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
-from lcdicd_zoo.evaluation.metrics.locstore import LocStore
-from lcdicd_zoo.evaluation.metrics.temporal import (
+from lcdicd_zoo.evaluation.protocol.locstore import LocStore
+from lcdicd_zoo.evaluation.protocol.temporal import (
     TemporalSettings,
     auroc,
     swapped_query,

@@ -28,7 +28,6 @@ from lcdicd_zoo.detector import ChangeDetector
 from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.evaluation.metrics.field_metrics import FieldSettings
 from lcdicd_zoo.evaluation.metrics.regions import uses_segmentation
-from lcdicd_zoo.evaluation.metrics.temporal import TemporalSettings
 from lcdicd_zoo.evaluation.protocol.engine import (
     EvalSettings,
     MethodResult,
@@ -38,6 +37,7 @@ from lcdicd_zoo.evaluation.protocol.engine import (
     select_queries,
 )
 from lcdicd_zoo.evaluation.protocol.sequential import sequential_plan
+from lcdicd_zoo.evaluation.protocol.temporal import TemporalSettings
 from lcdicd_zoo.evaluation.reports.figures import write_figures
 from lcdicd_zoo.evaluation.reports.run_metrics import build_metrics, write_metrics
 from lcdicd_zoo.evaluation.reports.tables import report_text, result_tables, write_per_object, write_tables

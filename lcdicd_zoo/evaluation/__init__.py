@@ -1,8 +1,8 @@
 """The evaluation: top-X,Y accuracy, LCD metrics, pixel metrics, per-query candidate sets.
 
 Three rooms (docs/architecture.md §7): :mod:`.protocol` (what is asked of a method and how it is
-run: candidates, the engine, cells and the top-X cut), :mod:`.metrics` (what its answers score:
-LCD, pixel, the field's metrics, temporal consistency) and :mod:`.reports` (what is written);
+run: candidates, the engine, the swapped pass, cells and the top-X cut), :mod:`.metrics` (what its
+answers score: LCD, pixel, the field's metrics) and :mod:`.reports` (what is written);
 :mod:`.inputs` holds the input checks all three share. Pure functions and small dataclasses on
 torch tensors; they know nothing of how a method works. Exact definitions are in each module's
 docstring: :mod:`.protocol.cells` (grid), :mod:`.protocol.boxes` (pixel membership, coverage, IoU),

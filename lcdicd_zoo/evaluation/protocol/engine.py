@@ -29,18 +29,18 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Prediction, Query
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
-from lcdicd_zoo.evaluation.metrics.field_metrics import FieldAccumulator, FieldMetrics, FieldSettings
+from lcdicd_zoo.evaluation.metrics.field_metrics import FieldMetrics, FieldSettings
 from lcdicd_zoo.evaluation.metrics.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
-from lcdicd_zoo.evaluation.metrics.locstore import LocStore
-from lcdicd_zoo.evaluation.metrics.pixel_metrics import PixelHistogram, PixelMetrics
-from lcdicd_zoo.evaluation.metrics.regions import query_truth, uses_segmentation
-from lcdicd_zoo.evaluation.metrics.temporal import (
+from lcdicd_zoo.evaluation.metrics.passes import score_maps
+from lcdicd_zoo.evaluation.metrics.pixel_metrics import PixelMetrics
+from lcdicd_zoo.evaluation.protocol.locstore import LocStore
+from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler
+from lcdicd_zoo.evaluation.protocol.temporal import (
     PairWarper,
     TemporalResult,
     TemporalSettings,
     temporal_consistency,
 )
-from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler
 from lcdicd_zoo.evaluation.protocol.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
 
 log = logging.getLogger(__name__)
@@ -246,21 +246,17 @@ def evaluate_method(
     if detector.retrieves and settings.setting == "simultaneous":
         lcd = lcd_metrics(hypotheses, {q: bench.reference_of(q) for q in queries}, ks=settings.recall_at)
     pixels = field_metrics = None
-    use_field = settings.field_metrics.enabled
-    if annotated and (settings.pixel_metrics or use_field):
-        hist = PixelHistogram(locs.lo, locs.hi) if settings.pixel_metrics else None
-        regions = uses_segmentation(bench, queries)
-        fields = None
-        if use_field:
-            fields = FieldAccumulator(settings.field_metrics, locs.lo, locs.hi, regions=regions)
-        for qid, loc in locs.items():  # float32 copies of the maps validated above
-            truth = query_truth(bench, qid)
-            if hist is not None:
-                hist.add(qid, loc, boxes[qid], mask=truth.union)
-            if fields is not None:
-                fields.add(loc, truth)
-        pixels = hist.result() if hist is not None else None
-        field_metrics = fields.result() if fields is not None else None
+    if annotated and (settings.pixel_metrics or settings.field_metrics.enabled):
+        pixels, field_metrics = score_maps(
+            bench,
+            queries,
+            locs.items(),  # float32 copies of the maps validated above
+            locs.lo,
+            locs.hi,
+            boxes,
+            pixel_metrics=settings.pixel_metrics,
+            field=settings.field_metrics,
+        )
     protocol_s += time.perf_counter() - t
 
     n = len(queries)

@@ -17,8 +17,8 @@ import torch
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import LoadReport
-from lcdicd_zoo.evaluation.metrics.temporal import TemporalResult
 from lcdicd_zoo.evaluation.protocol.engine import EvalSettings, MethodResult
+from lcdicd_zoo.evaluation.protocol.temporal import TemporalResult
 from lcdicd_zoo.tables import Table
 
 _PACKAGES = (

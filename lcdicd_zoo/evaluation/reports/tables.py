@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from lcdicd_zoo.data.format_v1 import Benchmark
-from lcdicd_zoo.evaluation.metrics.temporal import TemporalResult
 from lcdicd_zoo.evaluation.protocol.engine import MethodResult
+from lcdicd_zoo.evaluation.protocol.temporal import TemporalResult
 from lcdicd_zoo.tables import Table
 
 

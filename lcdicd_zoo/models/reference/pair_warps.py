@@ -1,6 +1,6 @@
 """Each query's GT reference registered to the query once per eval, for temporal consistency.
 
-The engine's :class:`~lcdicd_zoo.evaluation.metrics.temporal.PairWarper`: a map drawn in the reference's
+The engine's :class:`~lcdicd_zoo.evaluation.protocol.temporal.PairWarper`: a map drawn in the reference's
 frame (a method's swapped map) is resized to the query's size, as :func:`~.retrieval.load_reference`
 resizes the reference, and warped by the homography that registers the reference to the query
 (:class:`~.registration.HomographyRegistration`, estimated on the images once per pair and reused

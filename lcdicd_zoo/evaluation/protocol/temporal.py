@@ -27,8 +27,8 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import ChangeDetector, Query
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map
-from lcdicd_zoo.evaluation.metrics.locstore import LocStore
 from lcdicd_zoo.evaluation.metrics.regions import query_truth
+from lcdicd_zoo.evaluation.protocol.locstore import LocStore
 
 log = logging.getLogger(__name__)
 
