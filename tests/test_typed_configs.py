@@ -45,28 +45,10 @@ def test_every_shipped_command_config_passes(command: str) -> None:
     validate(command, cfg, model=model)
 
 
-@pytest.mark.parametrize(
-    "group",
-    ["proposal", "fusion", "pooling", "feature", "data", "ae_variant", "experiment", "model", "trainer"],
-)
-def test_every_group_option_passes(group: str) -> None:
-    for option in sorted(p.stem for p in (CONF / group).glob("*.yaml")):
-        command = "train" if group == "model" else "eval"
-        override = f"+{group}={option}" if group in ("ae_variant", "experiment") else f"{group}={option}"
-        extra = [f"data.root={CONF}"] if option == "folder" else []  # any folder: only its existence counts
-        cfg = compose(command, [override, *extra], return_hydra_config=True)
-        if option == "folder":
-            with open_dict(cfg):
-                cfg.data.root = str(Path(__file__).parent / "golden")  # no annotations.json: refused below
-            with pytest.raises(ConfigError, match=r"data.root: .* holds no annotations.json"):
-                validate(command, cfg)
-            continue
-        validate(command, cfg, model=option if group == "model" else None)
-
-
 def test_a_users_own_component_passes_unchecked() -> None:
-    """The README recipe's config (a _target_ of the user's package, keys of its own) is not the schema's
-    to judge; the shipped ones next to it still are."""
+    """The README recipe's config (a _target_ of a user's package that does not import here) is left to
+    the run; the shipped ones next to it are checked by their constructors. (Every group's options:
+    tests/test_constructor_schema.py.)"""
     cfg = compose("eval")
     with open_dict(cfg):
         cfg.feature = OmegaConf.create(
@@ -75,7 +57,7 @@ def test_a_users_own_component_passes_unchecked() -> None:
     validate("eval", cfg)
     with open_dict(cfg):
         cfg.proposal = OmegaConf.create({"_target_": "lcdicd_zoo.proposals.grid.Grid5Proposals", "n": 3})
-    with pytest.raises(ConfigError, match=r"^proposal.n: unknown key; proposal has _target_$"):
+    with pytest.raises(ConfigError, match=r"^proposal.n: unknown key; Grid5Proposals takes no arguments$"):
         validate("eval", cfg)
 
 

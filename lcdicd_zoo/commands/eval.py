@@ -43,6 +43,7 @@ from lcdicd_zoo.evaluation.sequential import sequential_plan
 from lcdicd_zoo.evaluation.temporal import TemporalSettings
 from lcdicd_zoo.models.reference.pair_warps import GTPairWarps
 from lcdicd_zoo.schema import validate
+from lcdicd_zoo.schema.commands import unknown_method
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
 log = logging.getLogger(__name__)
@@ -113,10 +114,7 @@ def method_names(cfg: DictConfig) -> list[str]:
 def build_method(cfg: DictConfig, name: str) -> ChangeDetector:
     configured = sorted(cfg.get("method") or {})
     if name not in configured:
-        raise ConfigError(
-            f"unknown method {name!r} in methods=[...]; configured: {configured}. A method of your own needs "
-            f"its config under method.{name} (e.g. +method@method.{name}={name})"
-        )
+        raise unknown_method(name, configured)
     try:
         detector = instantiate(cfg.method[name])
     except InstantiationException as exc:

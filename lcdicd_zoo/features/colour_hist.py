@@ -21,12 +21,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import torch
 import torch.nn.functional as F
 
 from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.markers import Len, PositiveInt, Size
 
 SPACES = ("hsv", "opponent", "rgb")
 
@@ -76,12 +77,12 @@ class ColourHistogram(FeatureExtractor):
 
     def __init__(
         self,
-        size: Sequence[int] = (32, 32),
-        space: str = "hsv",
-        bins: Sequence[int] = (8, 4, 4),
-        mode: str = "joint",
-        binning: str = "soft",
-        norm: str = "l2",
+        size: Size = (32, 32),
+        space: Literal["hsv", "opponent", "rgb"] = "hsv",
+        bins: Annotated[Sequence[PositiveInt], Len(3, 3)] = (8, 4, 4),  # one count per channel
+        mode: Literal["joint", "per_channel"] = "joint",
+        binning: Literal["hard", "soft"] = "soft",
+        norm: Literal["l1", "l2"] = "l2",
     ) -> None:
         super().__init__()
         if space not in SPACES:

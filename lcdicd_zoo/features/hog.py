@@ -26,13 +26,15 @@ OpenCV's ``HOGDescriptor`` differs: reflected borders, a Gaussian window per blo
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Mapping
+from typing import Any, Literal
 
 import torch
 import torch.nn.functional as F
 
+from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.markers import Positive, PositiveInt, Size
 
 EPS = 1e-5
 LUMA = (0.299, 0.587, 0.114)
@@ -57,13 +59,13 @@ class HOGFeature(FeatureExtractor):
 
     def __init__(
         self,
-        size: Sequence[int] = (64, 64),
-        cell: int = 8,
-        block: int = 2,
-        bins: int = 9,
+        size: Size = (64, 64),
+        cell: PositiveInt = 8,
+        block: PositiveInt = 2,
+        bins: PositiveInt = 9,
         signed: bool = False,
-        interpolation: str = "hard",
-        clip: float = 0.2,
+        interpolation: Literal["hard", "linear"] = "hard",
+        clip: Positive = 0.2,
         grey: bool = False,
         normalize: bool = True,
     ) -> None:
@@ -76,8 +78,6 @@ class HOGFeature(FeatureExtractor):
             bool(grey),
             bool(normalize),
         )
-        if interpolation not in ("hard", "linear"):
-            raise ValueError(f"interpolation must be 'hard' or 'linear', got {interpolation!r}")
         self.interpolation = interpolation
         self.cells = (self.input_size[0] // self.cell, self.input_size[1] // self.cell)
         self.blocks = (self.cells[0] - self.block + 1, self.cells[1] - self.block + 1)
@@ -87,6 +87,16 @@ class HOGFeature(FeatureExtractor):
                 f"fewer than one block of {self.block} x {self.block} cells"
             )
         self.dim = self.blocks[0] * self.blocks[1] * self.block * self.block * self.bins
+
+    @staticmethod
+    def check_settings(settings: Mapping[str, Any], key: str) -> None:
+        """Preflight: ``size`` holds at least one block of cells."""
+        cells = [int(s) // settings["cell"] for s in settings["size"]]
+        if min(cells) < settings["block"]:
+            raise ConfigError(
+                f"{key}.size: {list(settings['size'])} holds {cells} cells of {settings['cell']} px, fewer "
+                f"than one block of {settings['block']} x {settings['block']} cells"
+            )
 
     def fingerprint(self) -> dict[str, Any]:
         return {

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Any
 
 import torch
 import torch.nn.functional as F
 
 from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.markers import Size
 
 
 class ThumbnailFeature(FeatureExtractor):
@@ -19,8 +19,8 @@ class ThumbnailFeature(FeatureExtractor):
     """
 
     def __init__(
-        self, size: Sequence[int] = (8, 8), grey: bool = False, zero_mean: bool = True, normalize: bool = True
-    ):
+        self, size: Size = (8, 8), grey: bool = False, zero_mean: bool = True, normalize: bool = True
+    ) -> None:
         super().__init__()
         self.input_size = (int(size[0]), int(size[1]))
         self.grey, self.zero_mean, self.normalize = bool(grey), bool(zero_mean), bool(normalize)

@@ -21,9 +21,8 @@ responses; ``pool=avg``: the plain global average (the classifier's own pooling,
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import torch
 import torch.nn.functional as F
@@ -31,6 +30,7 @@ from torch import nn
 
 from lcdicd_zoo.errors import ConfigError, UserError, load_refusal
 from lcdicd_zoo.features.base import FeatureExtractor, file_digest
+from lcdicd_zoo.markers import Positive, Size
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
@@ -117,11 +117,11 @@ class TorchvisionBackbone(FeatureExtractor):
         arch: str = "resnet18",
         weights: str = "random",
         layer: str = "layer2",
-        size: Sequence[int] = (224, 224),
+        size: Size = (224, 224),
         normalize: bool = True,
         seed: int = 0,
-        pool: str = "gem",
-        p: float = 3.0,
+        pool: Literal["gem", "avg"] = "gem",
+        p: Positive = 3.0,  # the GeM exponent
     ) -> None:
         super().__init__()
         self.arch, self.normalize, self.seed = str(arch), bool(normalize), int(seed)

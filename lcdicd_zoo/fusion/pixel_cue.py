@@ -20,6 +20,8 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.data.boxes import box_pixel_ranges
+from lcdicd_zoo.fusion.rank_fusion import BoxFusion
+from lcdicd_zoo.markers import Weight
 
 
 def cell_distances(query_feats: Tensor, matched_feats: Tensor, layout: tuple[int, int, int]) -> Tensor:
@@ -59,8 +61,8 @@ def paste_cells(boxes: Tensor, cells: Tensor, height: int, width: int) -> Tensor
 class CellCueFusion:
     """A rank rule (``base``) sharpened by the per-cell feature distance of the matched parts."""
 
-    base: Any  # a rank rule of rank_fusion (LoC on the rank scale, >= 1)
-    weight: float = 1.0  # 0: the base rule; LoC_y[p] * (1 + weight * cue / max cue)
+    base: BoxFusion  # a rank rule of rank_fusion (LoC on the rank scale, >= 1)
+    weight: Weight = 1.0  # 0: the base rule; LoC_y[p] * (1 + weight * cue / max cue)
 
     def __post_init__(self) -> None:
         if not getattr(self.base, "uncovered_is_worst_rank", False):

@@ -19,6 +19,7 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.fusion.rank_fusion import to_pixels
+from lcdicd_zoo.markers import Positive
 
 
 def _check(loc: Tensor, scores: Tensor | None) -> Tensor:
@@ -63,7 +64,7 @@ class MeanPooling:
 class ScoreWeightedPooling:
     """A weighted mean, weights ``softmax_h(-S_h / temperature)`` of the NBNN distances ``S_h``."""
 
-    temperature: float = 0.1  # in NBNN distance units: -> 0 gives top1, -> inf gives mean
+    temperature: Positive = 0.1  # in NBNN distance units: -> 0 gives top1, -> inf gives mean
 
     def __post_init__(self) -> None:
         if not self.temperature > 0:

@@ -31,6 +31,7 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.data.boxes import box_pixel_ranges
+from lcdicd_zoo.markers import Weight
 
 
 class BoxGrid(NamedTuple):
@@ -267,7 +268,7 @@ class ScoreFusion(BoxFusion):
 class RRFFusion(ScoreFusion):
     """Reciprocal rank fusion (Cormack et al. 2009): ``LoC = -sum_j 1 / (k + r_j)``."""
 
-    k: float = 60.0  # rank offset: larger k flattens the gap between rank 1 and lower ranks
+    k: Weight = 60.0  # rank offset: larger k flattens the gap between rank 1 and lower ranks
 
     def __post_init__(self) -> None:
         if not self.k >= 0:

@@ -10,10 +10,14 @@ each scale's windows in row-major order (``y0`` outer, ``x0`` inner).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Annotated, Any
 
 from torch import Tensor
 
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import Len, Max, Min
 from lcdicd_zoo.proposals.base import SizeProposals, as_boxes, grid5_rows
 
 _EPS = 1e-9  # (1 - s) / t computed in floats: 2.9999999 must count as 3
@@ -28,8 +32,17 @@ def window_offsets(size: float, stride: float) -> list[float]:
 class DenseProposals(SizeProposals):
     """grid5 plus sliding windows: ``sizes[i]`` (fraction of each side) moved by ``strides[i]``."""
 
-    sizes: tuple[float, ...] = (0.25, 0.5)
-    strides: tuple[float, ...] = (0.125, 0.25)
+    sizes: Annotated[tuple[Annotated[float, Min(0, open=True), Max(1)], ...], Len(1)] = (0.25, 0.5)
+    strides: Annotated[tuple[Annotated[float, Min(0, open=True), Max(1)], ...], Len(1)] = (0.125, 0.25)
+
+    @staticmethod
+    def check_settings(settings: Mapping[str, Any], key: str) -> None:
+        """Preflight: one stride per size."""
+        if len(settings["sizes"]) != len(settings["strides"]):
+            raise ConfigError(
+                f"{key}.strides: need one stride per size, got {len(settings['strides'])} strides for "
+                f"{len(settings['sizes'])} sizes"
+            )
 
     def __post_init__(self) -> None:
         sizes, strides = tuple(float(s) for s in self.sizes), tuple(float(t) for t in self.strides)

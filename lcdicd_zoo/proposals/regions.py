@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Annotated, Any, ClassVar
 
 import cv2
 import numpy as np
@@ -21,6 +21,7 @@ import torch
 from torch import Tensor
 from torchvision.ops import nms
 
+from lcdicd_zoo.markers import Max, Min, NonNegativeInt, Positive, PositiveInt, Unit
 from lcdicd_zoo.proposals.base import as_boxes, grid5_rows
 
 
@@ -64,13 +65,13 @@ def contrast_scores(image: Tensor, boxes: Tensor, ring: float) -> Tensor:
 class RegionProposals:
     """grid5 plus at most ``top_k`` MSER region boxes, by contrast, after NMS."""
 
-    top_k: int = 20  # most region boxes per image (after NMS)
-    delta: int = 5  # MSER stability step (grey levels)
-    min_area: float = 0.002  # smallest box, fraction of the image area
-    max_area: float = 0.25  # largest box, fraction of the image area
-    max_aspect: float = 4.0  # longer side / shorter side at most
-    nms_iou: float = 0.5  # boxes overlapping a better one by more than this IoU are dropped
-    ring: float = 0.5  # the surroundings: the box grown by this fraction of its size per side
+    top_k: NonNegativeInt = 20  # most region boxes per image (after NMS)
+    delta: PositiveInt = 5  # MSER stability step (grey levels)
+    min_area: Unit = 0.002  # smallest box, fraction of the image area
+    max_area: Annotated[float, Min(0, open=True), Max(1)] = 0.25  # largest box, fraction of the image area
+    max_aspect: Annotated[float, Min(1)] = 4.0  # longer side / shorter side at most
+    nms_iou: Unit = 0.5  # boxes overlapping a better one by more than this IoU are dropped
+    ring: Positive = 0.5  # the surroundings: the box grown by this fraction of its size per side
     colour: bool = True  # MSER on each RGB channel too, not only on the grey image
 
     reads_image: ClassVar[bool] = True

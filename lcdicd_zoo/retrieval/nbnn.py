@@ -7,6 +7,9 @@ with ``n`` part slots each, ``(M, n, D)``. Everything downstream of :func:`part_
 
 from __future__ import annotations
 
+import typing
+from typing import Literal
+
 import torch
 from torch import Tensor
 
@@ -14,13 +17,15 @@ from torch import Tensor
 #: ~10x faster on CPU (BLAS) but float32 cancellation leaves ~1e-2 on identical 1024-d vectors (measured),
 #: so exact duplicates are not at 0 and near-ties may reorder. cdist's own matmul mode gives the same
 #: rounding at ~7x the cost of ``mm`` here (it copies the database), so it is not offered.
-DISTANCE_METHODS = ("exact", "mm")
+Distance = Literal["exact", "mm"]
+DISTANCE_METHODS = typing.get_args(Distance)
 
 #: How ``w_opr`` weighs a query's other parts when their number varies (docs/architecture.md §6.3):
 #: ``paper_total``: each of the ``n_q - 1`` gets ``w_opr * 5 / (n_q - 1)``, so their total is the paper's
 #: ``5 * w_opr`` (1/4 with grid5's five OPRs) whatever the count; ``per_part``: each gets ``w_opr``.
 #: Both are ``w_opr`` itself for grid5 (``5 / 5 == 1.0`` exactly).
-OPR_WEIGHTINGS = ("paper_total", "per_part")
+OprWeighting = Literal["paper_total", "per_part"]
+OPR_WEIGHTINGS = typing.get_args(OprWeighting)
 PAPER_OPRS = 5  # grid5's other parts: the count the paper's w_opr = 1/20 was set for
 
 

@@ -8,10 +8,14 @@ ranks are monotone in distance, so this is ``1 + #(entries with d[j, :] < min_k 
 
 from __future__ import annotations
 
+import typing
+from typing import Literal
+
 import torch
 from torch import Tensor
 
-RANK_METHODS = ("sort", "count")
+RankMethod = Literal["sort", "count"]
+RANK_METHODS = typing.get_args(RankMethod)
 
 
 def entry_ranks(dist: Tensor) -> Tensor:

@@ -16,16 +16,11 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.schema.common import (
-    Common,
-    Count,
-    Dim,
-    PositiveInt,
-    Side,
-    Trainer,
-    check_data,
-)
-from lcdicd_zoo.schema.components import check_component
+from lcdicd_zoo.markers import Count, Custom, Dim, Len, Limit, Max, Min, PositiveInt, Rule, Side
+from lcdicd_zoo.retrieval.nbnn import Distance
+from lcdicd_zoo.retrieval.ranks import RankMethod
+from lcdicd_zoo.schema.common import Common, Trainer, check_data
+from lcdicd_zoo.schema.components import check_component, start
 from lcdicd_zoo.schema.paths import (
     BENCHMARK_SOURCE,
     DEVICE_AVAILABLE,
@@ -35,7 +30,7 @@ from lcdicd_zoo.schema.paths import (
     WRITABLE_DIR,
     required,
 )
-from lcdicd_zoo.schema.types import Custom, Len, Limit, Max, Min, Rule, check
+from lcdicd_zoo.schema.types import check
 
 Data = Annotated[Any, Custom(check_data)]
 Component = Annotated[Any, Custom(check_component)]
@@ -99,6 +94,15 @@ class EvalProtocol:
     threads: Annotated[int, Min(0), Limit(4096)]
 
 
+def unknown_method(name: str, configured: list[str]) -> ConfigError:
+    """The refusal of a name in ``methods`` that has no ``method.<name>`` config (preflight's and the
+    run's: ``commands.eval.build_method``)."""
+    return ConfigError(
+        f"methods: unknown method {name!r}; configured: {configured}. A method of your own needs its config "
+        f"under method.{name} (e.g. +method@method.{name}={name})"
+    )
+
+
 def _methods(value: Any, key: str) -> None:
     if len(set(value)) != len(value):
         raise ConfigError(f"{key}: lists a method twice: {value}")
@@ -137,10 +141,7 @@ class EvalConfig(Common):
         configured = sorted(node["method"])
         for name in node["methods"]:
             if name not in node["method"]:
-                raise ConfigError(
-                    f"methods: unknown method {name!r}; configured: {configured}. A method of your own needs "
-                    f"its config under method.{name} (e.g. +method@method.{name}={name})"
-                )
+                raise unknown_method(name, configured)
             check_component(node["method"][name], f"method.{name}")
         ae = node["method"].get("ae_baseline") or {}
         if (
@@ -190,8 +191,8 @@ class SpeedKeys:
     width: Side
     height: Side
     repeats: Annotated[int, Min(0), Limit(100_000)]
-    rank_method: Literal["count", "sort"]
-    distance: Literal["exact", "mm"]
+    rank_method: RankMethod
+    distance: Distance
     device: Device
     threads: Annotated[int, Min(0), Limit(4096)]
     indexes: Annotated[list[str], Len(1)]
@@ -485,6 +486,7 @@ def validate(command: str, cfg: DictConfig | Mapping[str, Any], model: str | Non
     if schema is None:
         return
     node = plain(cfg) if isinstance(cfg, DictConfig) else dict(cfg)
+    start(node)
     check(schema, node, "")
     if model is not None:
         if model not in node:

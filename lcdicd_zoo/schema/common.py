@@ -5,35 +5,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
-from lcdicd_zoo.data.synthetic.config import MAX_SIDE as SYNTHETIC_MAX_SIDE
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import Custom, Len, Limit, Min, NonNegativeInt, PositiveInt, Rule, Seed
 from lcdicd_zoo.schema.paths import (
     ACCELERATOR_AVAILABLE,
     ACCELERATORS,
     BENCHMARK_DIR,
     WRITABLE_DIR,
 )
-from lcdicd_zoo.schema.types import Custom, Len, Limit, Max, Min, Rule, check
+from lcdicd_zoo.schema.types import check
 
-PositiveInt = Annotated[int, Min(1)]
-NonNegativeInt = Annotated[int, Min(0)]
-# Generous upper bounds on the sizes a user types (README, "Command line": its **Errors.** paragraph):
-# far above any run this package is sized for, low enough that a typo (an extra zero or three) is
-# refused up front instead of hanging or running out of memory.
-MAX_SIDE = SYNTHETIC_MAX_SIDE  # pixels: an image's, a crop's or a network input's side
-MAX_CHANNELS = 4096  # a network layer's channels
-MAX_DIM = 65536  # a feature vector's length
-MAX_COUNT = 10_000_000  # images, map entries, queries, hypotheses, training steps
-MAX_BATCH = 65536  # images or classes per batch
-MAX_EPOCHS = 100_000
-MAX_CLUSTERS = 1000  # ae_baseline.k: one autoencoder is trained per cluster
-Side = Annotated[int, Min(1), Limit(MAX_SIDE)]
-Channels = Annotated[int, Min(1), Limit(MAX_CHANNELS)]
-Dim = Annotated[int, Min(1), Limit(MAX_DIM)]
-Count = Annotated[int, Min(1), Limit(MAX_COUNT)]
-Batch = Annotated[int, Min(1), Limit(MAX_BATCH)]
-Epochs = Annotated[int, Min(1), Limit(MAX_EPOCHS)]
-Seed = Annotated[int, Min(0), Max(2**32 - 1)]
 Folder = Annotated[str, WRITABLE_DIR]
 
 

@@ -1,564 +1,170 @@
-"""Schemas of the shipped components (models, methods, features), keyed by their ``_target_``.
+"""A component node is checked by its ``_target_``'s constructor: the constructor is the schema.
 
-A node whose ``_target_`` is one of these classes is checked key by key; any other ``_target_`` (a
-user's own component, README "Add a feature extractor") is left to its own constructor.
+:func:`check_component` resolves the node's ``_target_`` and reads what its constructor takes
+(``inspect.signature`` and ``typing.get_type_hints(..., include_extras=True)``): a key it does not take,
+a required key left out, a wrong type, range or choice is refused in one line naming the full key;
+then the component's own ``check_settings(settings, key)`` (a rule between settings) runs on the
+node's settings with the constructor's defaults filled in. A nested node with its own ``_target_`` is
+checked by its own target, whatever the parent's annotation says. A user's own ``_target_`` is checked
+the same way, as far as its constructor is annotated (an unannotated parameter takes anything); one
+that does not import here passes, left to the run (which reports it in one line too).
 """
 
 from __future__ import annotations
 
+import functools
+import inspect
+import json
+import sys
+import typing
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.schema.common import (
-    MAX_CLUSTERS,
-    MAX_DIM,
-    Batch,
-    Channels,
-    Count,
-    Dim,
-    Epochs,
-    NonNegativeInt,
-    PositiveInt,
-    Side,
-)
 from lcdicd_zoo.schema.construct import (
-    check_built,
-    check_keys,
+    HYDRA_KEYS,
     check_object,
     check_optimizer,
     check_scheduler,
+    target_of,
 )
 from lcdicd_zoo.schema.paths import EXPORTED_MODEL
-from lcdicd_zoo.schema.types import Custom, Len, Limit, Max, Min, Rule, check
+from lcdicd_zoo.schema.types import HOOKS, MISSING, _fail, check
 
-Size = Annotated[list[Side], Len(2, 2)]
-Optimizer = Annotated[Any, Custom(check_optimizer)]
-Scheduler = Annotated[Any, Custom(check_scheduler)]
-Built = Annotated[Any, Custom(check_object)]
 
+def _exported_model(value: Any, key: str) -> None:
+    if value is not None:
+        check(Annotated[str, EXPORTED_MODEL], value, key)
 
-def _component(node: Any, key: str) -> None:
-    check_component(node, key)  # a nested component (defined below the schemas that refer to it)
 
+#: nodes (as canonical JSON) that passed in this preflight: the run's interpolations (``${generic_ae}``
+#: in a feature, a method and a baseline) repeat the same node, checked once
+PASSED: set[str] = set()
+#: the top-level key of each top-level component node (canonical JSON -> key): a node interpolated
+#: elsewhere (``feature.model`` is ``${generic_ae}``) is refused under the key the user sets it by
+OWNERS: dict[str, str] = {}
 
-def _optional_component(node: Any, key: str) -> None:
-    if node is not None:
-        check_component(node, key)
 
+def _canonical(node: Any) -> str:
+    return json.dumps(node, sort_keys=True, default=str)
 
-Fraction = Annotated[float, Min(0), Max(1, open=True)]
-Weight = Annotated[float, Min(0)]
-Checkpoint = Annotated[str, EXPORTED_MODEL] | None
-NORMS = Literal["batch", "instance", "group", "none"]
 
+def start(config: Mapping[str, Any]) -> None:
+    """A new preflight of ``config``: forget what passed (the file system may have changed since) and
+    note the top-level component nodes."""
+    PASSED.clear()
+    OWNERS.clear()
+    for key, node in config.items():
+        if isinstance(node, Mapping) and "_target_" in node:
+            OWNERS.setdefault(_canonical(node), str(key))
 
-@dataclass
-class ConvAENet:
-    """``module.net``: the plain autoencoder (``ConvAutoencoder``)."""
 
-    _target_: str
-    channels: Annotated[list[Channels], Len(1)]
-    kernel_size: Annotated[int, Min(1), Rule(lambda v: None if v % 2 else "even", what="an odd positive int")]
-    norm: NORMS
-    input_size: Size
-    in_channels: PositiveInt = 3
+def _once(fn: Callable[[Any, str], None]) -> Callable[[Any, str], None]:
+    """``fn`` run once per distinct node content in a preflight (its result depends on that alone)."""
 
-    @staticmethod
-    def check_node(node: Any, key: str) -> None:
-        factor = 2 ** len(node["channels"])
-        h, w = node["input_size"]
-        if h % factor or w % factor:
-            raise ConfigError(
-                f"{key}.input_size: {[h, w]} must be divisible by 2**len(channels) = {factor} "
-                f"({len(node['channels'])} stride-2 stages)"
-            )
+    def run(node: Any, key: str) -> None:
+        seen = f"{fn.__name__}:{_canonical(node)}"
+        if seen not in PASSED:
+            fn(node, key)
+            PASSED.add(seen)
 
+    return run
 
-@dataclass
-class AEModule:
-    """``module``: the LightningModule (``GenericAE``); its optimiser and schedule are free configs."""
 
-    _target_: str
-    net: ConvAENet
-    optimizer: Optimizer
-    scheduler: Scheduler = None
-    n_previews: PositiveInt = 8
-
-
-@dataclass
-class GenericAEModel:
-    """``conf/model/generic_ae.yaml``."""
-
-    _target_: str
-    _recursive_: bool
-    name: str
-    module: AEModule
-    max_epochs: Epochs
-    batch_size: Batch
-    val_fraction: Fraction
-    num_workers: NonNegativeInt = 0
-    checkpoint: Checkpoint = None
-
-
-@dataclass
-class Descriptor:
-    kind: Literal["thumbnail", "generic_ae"]
-    size: Size
-
-
-@dataclass
-class KMeans:
-    n_init: PositiveInt
-    max_iter: PositiveInt
-
-
-@dataclass
-class TrainingBudget:
-    """``ae_baseline.budget`` / ``shared_budget`` (``lcdicd_zoo.training.budget.Budget``)."""
-
-    kind: Literal["epochs", "steps", "converge"]
-    epochs: Epochs = 12
-    steps: Count = 300
-    patience: PositiveInt = 3
-    window: PositiveInt = 10
-    min_delta: Annotated[float, Min(0), Max(1, open=True)] = 0.01
-
-
-@dataclass
-class AEBaselineModel:
-    """``conf/model/ae_baseline.yaml``."""
-
-    _target_: str
-    _recursive_: bool
-    name: str
-    k: Annotated[int, Min(1), Limit(MAX_CLUSTERS)]
-    variant: Literal["generic", "season_specific"]
-    descriptor: Descriptor
-    kmeans: KMeans
-    module: AEModule
-    budget: TrainingBudget
-    batch_size: Batch
-    init: Literal["scratch", "shared", "generic_ae"] = "scratch"
-    shared_budget: TrainingBudget | None = None
-    generic_ae: Any = None
-    num_workers: NonNegativeInt = 0
-    inner_progress: bool = False
-    checkpoint: Checkpoint = None
-
-
-@dataclass
-class BowDetector:
-    """``bow_vocab.detector``: OpenCV ORB / SIFT settings."""
-
-    kind: Literal["orb", "sift"]
-    n_features: PositiveInt
-    fast_threshold: PositiveInt
-    edge_threshold: NonNegativeInt
-    patch_size: Annotated[int, Min(2)]
-    n_levels: PositiveInt
-    scale_factor: Annotated[float, Min(1, open=True)]
-    contrast_threshold: Annotated[float, Min(0)]
-
-
-@dataclass
-class BowVocabModel:
-    """``conf/model/bow_vocab.yaml``."""
-
-    _target_: str
-    name: str
-    size: Size
-    words: Annotated[int, Min(2), Limit(MAX_DIM)]
-    detector: BowDetector
-    max_descriptors: Count
-    max_iter: PositiveInt
-    checkpoint: Checkpoint = None
-
-    @staticmethod
-    def check_node(node: Any, key: str) -> None:
-        if node["max_descriptors"] < node["words"]:
-            raise ConfigError(
-                f"{key}.max_descriptors: {node['max_descriptors']} is fewer than words={node['words']}"
-            )
-
-
-@dataclass
-class ObjectnessNet:
-    """``proposal_net.module.net``: the plain CenterNet (``ObjectnessNet``)."""
-
-    _target_: str
-    channels: Annotated[list[Channels], Len(2)]
-    head_channels: Channels
-    input_size: Size
-
-    @staticmethod
-    def check_node(node: Any, key: str) -> None:
-        ConvAENet.check_node(node, key)  # the same rule: every stage halves the size exactly
-
-
-@dataclass
-class ProposalNetModule:
-    """``proposal_net.module``: the LightningModule (``ProposalNet``); optimiser, schedule: free configs."""
-
-    _target_: str
-    net: ObjectnessNet
-    optimizer: Optimizer
-    scheduler: Scheduler = None
-    size_weight: Weight = 0.1
-
-
-@dataclass
-class ProposalNetModel:
-    """``conf/model/proposal_net.yaml``."""
-
-    _target_: str
-    _recursive_: bool
-    name: str
-    module: ProposalNetModule
-    max_epochs: Epochs
-    batch_size: Batch
-    val_fraction: Fraction
-    flip: bool = True
-    checkpoint: Checkpoint = None
-
-
-@dataclass
-class PlaceNetNet:
-    """``place_net.module.net``: the plain network (``PlaceNet``)."""
-
-    _target_: str
-    channels: Annotated[list[Channels], Len(1)]
-    dim: Dim
-    input_size: Size
-    pool: Literal["gem", "flatten"] = "flatten"
-    p: Annotated[float, Min(0, open=True)] = 3.0
-
-    @staticmethod
-    def check_node(node: Any, key: str) -> None:
-        ConvAENet.check_node(node, key)  # the same rule: every stage halves the size exactly
-
-
-@dataclass
-class PlaceNetModule:
-    """``place_net.module``: the LightningModule (``PlaceNetModule``); loss, miner, optimiser and
-    schedule are free configs (pytorch-metric-learning's and torch's own classes)."""
-
-    _target_: str
-    net: PlaceNetNet
-    loss: Built
-    optimizer: Optimizer
-    miner: Built = None
-    scheduler: Scheduler = None
-
-
-@dataclass
-class PlaceNetAugment:
-    """``place_net.augment``: half-ranges of the per-crop jitter."""
-
-    shift: Annotated[float, Min(0)]
-    scale: Annotated[float, Min(0)]
-    brightness: Annotated[float, Min(0), Max(1)]
-    contrast: Annotated[float, Min(0), Max(1)]
-    saturation: Annotated[float, Min(0), Max(1)]
-
-
-@dataclass
-class PlaceNetModel:
-    """``conf/model/place_net.yaml``."""
-
-    _target_: str
-    _recursive_: bool
-    name: str
-    proposal: Any  # the run's proposal config, checked as `proposal`
-    module: PlaceNetModule
-    max_epochs: Epochs
-    batch_classes: Annotated[int, Min(2)]
-    augment: PlaceNetAugment | None = None
-    num_workers: NonNegativeInt = 0
-    checkpoint: Checkpoint = None
-
-
-@dataclass
-class DetectorProposals:
-    """``conf/proposal/detector.yaml``; its network's config is ``proposal_net.*`` (checked as a model)."""
-
-    _target_: str
-    model: ProposalNetModel
-    architecture: Annotated[str, Rule(lambda v: None if v else "empty", what="a model name")]
-    weights: str | None
-    score_threshold: Annotated[float, Min(0), Max(1)]
-    top_k: NonNegativeInt
-    nms_iou: Annotated[float, Min(0), Max(1)]
-    candidates: Count = 100
-
-
-@dataclass
-class LCDICDMethod:
-    """``conf/method/lcdicd.yaml``; its components are checked by their own ``_target_``."""
-
-    _target_: str
-    proposal: Any
-    feature: Any
-    fusion: Any
-    pooling: Any
-    n_hypotheses: Count
-    w_full: Weight
-    w_opr: Weight
-    squared: bool
-    index: Annotated[Any, Custom(_component)]  # conf/index/: built (construct.py)
-    batch_images: Batch
-    cache_features: bool
-    progress: bool
-    opr_weighting: Literal["paper_total", "per_part"] = "paper_total"
-    reference_parts: Annotated[Any, Custom(_optional_component)] = None  # conf/reference_parts/
-
-
-@dataclass
-class ReferencePartsConfig:
-    """``conf/reference_parts/*.yaml`` (``method.lcdicd.reference_parts``)."""
-
-    _target_: str
-    alignment: Literal["parts", "identity"] = "parts"
-    top: Count | None = None
-    min_matches: Count = 4
-    ransac_px: Annotated[float, Min(0, open=True)] = 10.0
-    max_area_ratio: Annotated[float, Min(1)] = 2.0
-    min_side: Weight = 1.0
-
-
-@dataclass
-class AEBaselineMethod:
-    _target_: str
-    model: Any
-    selection: Literal["auto", "gt_reference", "nearest_centroid"]
-
-
-@dataclass
-class RandomMethod:
-    _target_: str
-    seed: Annotated[int, Min(0), Max(2**32 - 1)]
-
-
-@dataclass
-class OracleMethod:
-    _target_: str
-
-
-@dataclass
-class ThumbnailFeature:
-    _target_: str
-    size: Size
-    grey: bool
-    zero_mean: bool
-    normalize: bool
-
-
-@dataclass
-class GenericAEFeature:
-    _target_: str
-    model: Any
-    normalize: bool
-    map_layers: Annotated[list[PositiveInt], Len(1)] = (2,)  # feature_map: encoder stages of the dense map
-
-
-@dataclass
-class HOGFeature:
-    """``conf/feature/hog.yaml``."""
-
-    _target_: str
-    size: Size
-    cell: PositiveInt
-    block: PositiveInt
-    bins: PositiveInt
-    signed: bool
-    interpolation: Literal["hard", "linear"]
-    clip: Annotated[float, Min(0, open=True)]
-    grey: bool
-    normalize: bool
-
-    @staticmethod
-    def check_node(node: Any, key: str) -> None:
-        cells = [s // node["cell"] for s in node["size"]]
-        if min(cells) < node["block"]:
-            raise ConfigError(
-                f"{key}.size: {node['size']} holds {cells} cells of {node['cell']} px, fewer than one "
-                f"block of {node['block']} x {node['block']} cells"
-            )
-
-
-@dataclass
-class ColourHistogram:
-    """``conf/feature/colour_hist.yaml``."""
-
-    _target_: str
-    size: Size
-    space: Literal["hsv", "opponent", "rgb"]
-    bins: Annotated[list[PositiveInt], Len(3, 3)]
-    mode: Literal["joint", "per_channel"]
-    binning: Literal["hard", "soft"]
-    norm: Literal["l1", "l2"]
-
-
-@dataclass
-class TorchvisionFeature:
-    """``conf/feature/torchvision.yaml``; ``arch``, ``layer`` and ``weights`` are checked when it is built."""
-
-    _target_: str
-    arch: str
-    weights: str
-    layer: str
-    size: Size
-    normalize: bool
-    seed: int
-    pool: Literal["gem", "avg"] = "gem"
-    p: Annotated[float, Min(0, open=True)] = 3.0
-
-
-@dataclass
-class BowFeature:
-    """``conf/feature/bow.yaml``; its vocabulary is ``bow_vocab.*`` (checked as a model)."""
-
-    _target_: str
-    vocabulary: BowVocabModel
-
-
-@dataclass
-class PlaceNetFeature:
-    """``conf/feature/place_net.yaml``; its network is ``place_net.*`` (checked as a model)."""
-
-    _target_: str
-    model: PlaceNetModel
-
-
-@dataclass
-class NoArguments:
-    """A proposal method, fusion rule or pooling of the package: no keys besides ``_target_``."""
-
-    _target_: str
-
-
-@dataclass
-class DenseProposals:
-    """``conf/proposal/dense.yaml``: one stride per window size, fractions of the image side."""
-
-    _target_: str
-    sizes: Annotated[list[Annotated[float, Min(0, open=True), Max(1)]], Len(1)]
-    strides: Annotated[list[Annotated[float, Min(0, open=True), Max(1)]], Len(1)]
-
-    @staticmethod
-    def check_node(node: Any, key: str) -> None:
-        if len(node["sizes"]) != len(node["strides"]):
-            raise ConfigError(
-                f"{key}.strides: need one stride per size, got {len(node['strides'])} strides for "
-                f"{len(node['sizes'])} sizes"
-            )
-
-
-@dataclass
-class RegionProposals:
-    """``conf/proposal/regions.yaml``."""
-
-    _target_: str
-    top_k: NonNegativeInt
-    delta: PositiveInt
-    min_area: Annotated[float, Min(0), Max(1)]
-    max_area: Annotated[float, Min(0, open=True), Max(1)]
-    max_aspect: Annotated[float, Min(1)]
-    nms_iou: Annotated[float, Min(0), Max(1)]
-    ring: Annotated[float, Min(0, open=True)]
-    colour: bool
-
-
-@dataclass
-class RRFFusion:
-    """``conf/fusion/rrf.yaml``."""
-
-    _target_: str
-    k: Weight = 60.0
-
-
-@dataclass
-class CellCueFusion:
-    """``conf/fusion/*_cells.yaml``."""
-
-    _target_: str
-    base: Annotated[Any, Custom(_component)]
-    weight: Weight = 1.0
-
-
-@dataclass
-class ScoreWeightedPooling:
-    """``conf/pooling/score_weighted.yaml``."""
-
-    _target_: str
-    temperature: Annotated[float, Min(0, open=True)] = 0.1
-
-
-BY_TARGET: dict[str, type] = {
-    "lcdicd_zoo.models.generic_ae.trainable.GenericAETrainable": GenericAEModel,
-    "lcdicd_zoo.models.ae_baseline.trainable.AEBaselineTrainable": AEBaselineModel,
-    "lcdicd_zoo.models.lcdicd.detector.LCDICDDetector": LCDICDMethod,
-    "lcdicd_zoo.models.ae_baseline.detector.AEBaselineDetector": AEBaselineMethod,
-    "lcdicd_zoo.models.sanity.detector.RandomDetector": RandomMethod,
-    "lcdicd_zoo.models.sanity.detector.OracleDetector": OracleMethod,
-    "lcdicd_zoo.features.thumbnail.ThumbnailFeature": ThumbnailFeature,
-    "lcdicd_zoo.models.generic_ae.feature.GenericAEFeature": GenericAEFeature,
-    "lcdicd_zoo.models.bow.trainable.BowVocabTrainable": BowVocabModel,
-    "lcdicd_zoo.models.bow.feature.BowFeature": BowFeature,
-    "lcdicd_zoo.models.place_net.trainable.PlaceNetTrainable": PlaceNetModel,
-    "lcdicd_zoo.models.place_net.feature.PlaceNetFeature": PlaceNetFeature,
-    "lcdicd_zoo.features.hog.HOGFeature": HOGFeature,
-    "lcdicd_zoo.features.colour_hist.ColourHistogram": ColourHistogram,
-    "lcdicd_zoo.features.torchvision_backbone.TorchvisionBackbone": TorchvisionFeature,
-    "lcdicd_zoo.proposals.grid.Grid5Proposals": NoArguments,
-    "lcdicd_zoo.proposals.grid.FullImageProposals": NoArguments,
-    "lcdicd_zoo.proposals.dense.DenseProposals": DenseProposals,
-    "lcdicd_zoo.proposals.regions.RegionProposals": RegionProposals,
-    "lcdicd_zoo.proposals.gt.GTProposals": NoArguments,
-    "lcdicd_zoo.models.proposal_net.trainable.ProposalNetTrainable": ProposalNetModel,
-    "lcdicd_zoo.models.proposal_net.proposal.DetectorProposals": DetectorProposals,
-    "lcdicd_zoo.fusion.rank_fusion.HarmonicFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.ArithmeticFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.GeometricFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.MinFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.MaxFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.MedianFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.RRFFusion": RRFFusion,
-    "lcdicd_zoo.fusion.rank_fusion.ISRFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.BordaFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.CombSUMFusion": NoArguments,
-    "lcdicd_zoo.fusion.rank_fusion.CombMNZFusion": NoArguments,
-    "lcdicd_zoo.models.lcdicd.reference_parts.ReferenceParts": ReferencePartsConfig,
-    "lcdicd_zoo.fusion.pixel_cue.CellCueFusion": CellCueFusion,
-    "lcdicd_zoo.fusion.pooling.MinPooling": NoArguments,
-    "lcdicd_zoo.fusion.pooling.MeanPooling": NoArguments,
-    "lcdicd_zoo.fusion.pooling.ScoreWeightedPooling": ScoreWeightedPooling,
-    "lcdicd_zoo.fusion.pooling.Top1Pooling": NoArguments,
+#: the checks a component names with ``lcdicd_zoo.markers.Check`` (they need torch, Hydra or the cache)
+CHECKS: dict[str, Callable[[Any, str], None]] = {
+    "optimizer": _once(check_optimizer),
+    "scheduler": _once(check_scheduler),
+    "built": _once(check_object),
+    "exported_model": _exported_model,
 }
+HOOKS.update(CHECKS)
 
 
-#: components without a schema that are cheap to build and have no side effects: built up front
-BUILT = (
-    "lcdicd_zoo.retrieval.index.DenseIndex",
-    "lcdicd_zoo.retrieval.index.ExactIndex",
-    "lcdicd_zoo.retrieval.index.FaissIndex",
-    "lcdicd_zoo.data.convert.pairs.PairsConverter",
-    "lcdicd_zoo.data.convert.vl_cmu_cd.VLCMUCDConverter",
-    "lcdicd_zoo.data.convert.pcd.PCDConverter",
-    "lcdicd_zoo.data.convert.changesim.ChangeSimConverter",
-    "lcdicd_zoo.data.convert.nclt.NCLTConverter",
-)
+@dataclass(frozen=True)
+class Settings:
+    """What a constructor takes: each keyword parameter's type and default (``MISSING``: required)."""
+
+    name: str  # the callable's name, for the unknown-key message
+    params: dict[str, tuple[Any, Any]]
+    open: bool  # it takes ``**kwargs``: any other key passes to it
+    rule: Callable[[dict[str, Any], str], None] | None  # ``check_settings(settings, key)``
+
+
+def _hint(fn: Any, param: inspect.Parameter) -> Any:
+    """One parameter's type, with its ``Annotated`` markers; ``Any`` where it is not annotated or its
+    annotation names what is not importable at run time (a ``TYPE_CHECKING`` import)."""
+    ann = param.annotation
+    if ann is inspect.Parameter.empty:
+        return Any
+    if not isinstance(ann, str):
+        return ann
+    module = sys.modules.get(getattr(fn, "__module__", ""), None)
+    try:  # what typing.get_type_hints does for one annotation, markers kept
+        return eval(ann, dict(vars(module)) if module is not None else {})  # noqa: S307 - the class's own annotation
+    except Exception:  # noqa: BLE001 - NameError, TypeError: an annotation this check cannot read
+        return Any
+
+
+@functools.cache
+def settings_of(fn: Any) -> Settings | None:
+    """What ``fn`` (a class or a function) takes; None when it has no signature (a builtin)."""
+    init = fn.__init__ if isinstance(fn, type) else fn
+    try:
+        signature = inspect.signature(fn)
+    except (TypeError, ValueError):
+        return None
+    try:
+        hints = typing.get_type_hints(init, include_extras=True)
+    except Exception:  # noqa: BLE001 - one annotation it cannot resolve: read them one by one
+        hints = {}
+    params: dict[str, tuple[Any, Any]] = {}
+    for p in signature.parameters.values():
+        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY):
+            default = MISSING if p.default is p.empty else p.default
+            params[p.name] = (hints[p.name] if p.name in hints else _hint(fn, p), default)
+    is_open = any(p.kind is p.VAR_KEYWORD for p in signature.parameters.values())
+    rule = getattr(fn, "check_settings", None) if isinstance(fn, type) else None
+    return Settings(getattr(fn, "__name__", str(fn)), params, is_open, rule)
 
 
 def check_component(node: Any, key: str) -> None:
-    """Check a component node by its ``_target_`` (a node of a user's own class passes unchecked)."""
+    """Check a ``_target_`` node against its target's constructor (see the module's docstring)."""
     if not isinstance(node, dict) or "_target_" not in node:
         raise ConfigError(f"{key}: expected a component config with a _target_, got {node!r}")
+    _once(_check_component)(node, OWNERS.get(_canonical(node), key))
+
+
+def _check_component(node: dict[str, Any], key: str) -> None:
     target = str(node["_target_"])
-    schema = BY_TARGET.get(target)
-    if schema is not None:
-        check(schema, node, key)
-    elif target in BUILT:
-        check_built(node, key)
-    else:  # a shipped component without a schema, or a user's own: its signature's keys
-        check_keys(node, key, must_import=target.startswith("lcdicd_zoo."))
+    try:
+        fn = target_of(node, key)
+    except ConfigError:
+        if target.startswith("lcdicd_zoo."):
+            raise  # a shipped component that does not import: a renamed class, a typo
+        return  # a user's own package, not importable here: left to the run
+    settings = settings_of(fn)
+    if settings is None:
+        return
+    partial = bool(node.get("_partial_"))  # called later with the rest of its arguments
+    filled: dict[str, Any] = {}
+    for name, (tp, default) in settings.params.items():
+        value = node.get(name, MISSING)
+        if value is MISSING:
+            if default is MISSING and not partial:
+                raise _fail(f"{key}.{name}", tp, MISSING)
+            filled[name] = default
+            continue
+        check(tp, value, f"{key}.{name}")
+        filled[name] = value
+    if not settings.open:
+        for name in node:
+            if str(name) not in HYDRA_KEYS and str(name) not in settings.params:
+                takes = ", ".join(settings.params) or "no arguments"
+                raise ConfigError(f"{key}.{name}: unknown key; {settings.name} takes {takes}")
+    if settings.rule is not None and not partial:
+        settings.rule(filled, key)
+
+
+HOOKS["component"] = check_component

@@ -7,7 +7,7 @@ import re
 import tempfile
 from pathlib import Path
 
-from lcdicd_zoo.schema.types import Rule
+from lcdicd_zoo.markers import Rule
 
 ANNOTATIONS_FILE = "annotations.json"
 

@@ -1,75 +1,64 @@
-"""The schema language: Python type hints plus a few range and path markers, checked against a config.
+"""The schema checker: Python type hints plus the markers of ``lcdicd_zoo.markers``, checked against a config.
 
-A schema is a dataclass whose field annotations say what each key may hold: ``int``, ``float`` (an
-int or a float), ``bool``, ``str``, ``None``, ``Literal[...]``, ``list[...]``, unions (``X | Y``), a
-nested dataclass, or ``Any`` (not checked). ``Annotated[T, marker, ...]`` adds a condition: a range
-(:class:`Min`, :class:`Max`), a length (:class:`Len`), a condition of its own (:class:`Rule`) or a
-check that walks the value itself (:class:`Custom`). A
-dataclass with ``OPEN = True`` allows keys it does not list (a user's own component configs, Trainer
-arguments). :func:`check` walks a config against a schema and raises one :class:`ConfigError` that
-names the key, says what was expected, and shows what it got. OmegaConf's structured configs have no
-unions ("a positive int or 'all'") and no ranges, hence this small checker.
+A type says what a key may hold: ``int``, ``float`` (an int or a float), ``bool``, ``str``, ``None``,
+``Literal[...]``, ``list[...]`` / ``Sequence[...]`` / ``tuple[X, ...]`` (a list in the config),
+``Mapping[...]``, unions (``X | Y``), a nested dataclass or ``TypedDict`` (a node of those keys), or
+``Any`` (not checked). ``Annotated[T, marker, ...]`` adds a condition: a range (``Min``, ``Max``), a
+length (``Len``), a limit (``Limit``), a condition of its own (``Rule``), a check that walks the value
+itself (``Custom``) or a named check of preflight (``Check``). A node with a ``_target_`` is checked by
+its own target's constructor whatever the annotation around it says (``schema/components.py``); any other
+class (a protocol, ``Callable``) asks for such a node. A dataclass with ``OPEN = True`` allows keys it does
+not list (Trainer arguments). :func:`check` raises one :class:`ConfigError` that names the key, says what
+was expected, and shows what it got. OmegaConf's structured configs have no unions ("a positive int or
+'all'") and no ranges, hence this small checker.
 """
 
 from __future__ import annotations
 
+import collections.abc
 import dataclasses
 import types
 import typing
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from typing import Annotated, Any, Literal, Union
 
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import Check, Custom, Len, Limit, Max, Min, Rule
+
+__all__ = ["Check", "Custom", "Len", "Limit", "Max", "Min", "Rule", "check", "check_node", "describe"]
 
 MISSING = object()
+#: container types a config's list stands for
+SEQUENCES = (list, tuple, collections.abc.Sequence)
+MAPPINGS = (dict, Mapping, collections.abc.MutableMapping)
 
 
-@dataclass(frozen=True)
-class Min:
-    """``value >= bound`` (``open=True``: ``>``)."""
-
-    bound: float
-    open: bool = False
+def _is_target_node(value: Any) -> bool:
+    return isinstance(value, Mapping) and "_target_" in value
 
 
-@dataclass(frozen=True)
-class Max:
-    """``value <= bound`` (``open=True``: ``<``)."""
-
-    bound: float
-    open: bool = False
-
-
-@dataclass(frozen=True)
-class Limit:
-    """``value <= bound``, a generous limit on a size a user types (against typos that would hang or run
-    out of memory), left out of the type's words: ``eval.db_size: 20000000 is above the limit 10000000``."""
-
-    bound: float
+def _own_check(tp: Any) -> bool:
+    """Whether ``tp`` carries a check of its own (a ``Custom`` or ``Check`` marker) that judges a
+    ``_target_`` node itself (an optimiser built on a dummy parameter, a command's component field)."""
+    while typing.get_origin(tp) is Annotated:
+        if any(isinstance(m, (Custom, Check)) for m in typing.get_args(tp)[1:]):
+            return True
+        tp = typing.get_args(tp)[0]
+    return False
 
 
-@dataclass(frozen=True)
-class Len:
-    """A list of ``min`` to ``max`` items."""
-
-    min: int = 1
-    max: int | None = None
+def _is_sequence(tp: Any) -> bool:
+    return typing.get_origin(tp) in SEQUENCES
 
 
-@dataclass(frozen=True)
-class Custom:
-    """A check that walks the value itself: ``fn(value, key)`` raises :class:`ConfigError` naming the key."""
-
-    fn: Callable[[Any, str], None]
+def _item(tp: Any) -> Any:
+    args = typing.get_args(tp)
+    return args[0] if args else Any
 
 
-@dataclass(frozen=True)
-class Rule:
-    """Any other condition: ``fn(value)`` returns None when it holds, else the reason (a short phrase)."""
-
-    fn: Callable[[Any], str | None]
-    what: str = ""  # what a value must be, for the message ("an odd int")
+def _is_plain_class(tp: Any) -> bool:
+    """A class the config cannot hold as a value (a component, a protocol, a DictConfig): a node."""
+    return isinstance(tp, type) and tp not in (int, float, bool, str, type(None), list, tuple, dict)
 
 
 def _name(tp: Any) -> str:
@@ -110,9 +99,9 @@ def describe(tp: Any) -> str:
             return rules[0].what
         if base in (int, float):
             return _range_words(meta, "int" if base is int else "number")
-        if typing.get_origin(base) is list:
+        if _is_sequence(base):
             n = next((m for m in meta if isinstance(m, Len)), Len())
-            items = _plural(typing.get_args(base)[0])
+            items = _plural(_item(base))
             if n.max == n.min:
                 return f"a list of {n.min} {items}"
             return f"a {'non-empty ' if n.min == 1 and n.max is None else ''}list of {items}"
@@ -121,10 +110,13 @@ def describe(tp: Any) -> str:
         return " or ".join(describe(a) for a in args)
     if origin is Literal:
         return "one of " + ", ".join(repr(a) for a in args) if len(args) > 1 else repr(args[0])
-    if origin is list:
-        return f"a list of {_plural(args[0])}"
-    if dataclasses.is_dataclass(tp):
+    if origin in SEQUENCES:
+        return f"a list of {_plural(_item(tp))}"
+    mapping = origin in MAPPINGS or tp in MAPPINGS or isinstance(tp, type) and issubclass(tp, Mapping)
+    if dataclasses.is_dataclass(tp) or typing.is_typeddict(tp) or mapping:
         return "a config node"
+    if origin is collections.abc.Callable or _is_plain_class(tp):
+        return "a config node with a _target_"
     return {int: "an int", float: "a number", bool: "true or false", str: "a string", type(None): "null"}.get(
         tp, _name(tp)
     )
@@ -180,15 +172,32 @@ def _kind_matches(tp: Any, value: Any) -> bool:
     return False
 
 
+#: how a ``_target_`` node (``"component"``) and each named ``Check`` are checked: filled by
+#: ``schema/components.py``, which imports this module (the checks need torch, Hydra or the cache)
+HOOKS: dict[str, Callable[[Any, str], None]] = {}
+
+
+def _run_check(marker: Check, value: Any, key: str) -> None:
+    HOOKS[marker.name](value, key)
+
+
 def check(tp: Any, value: Any, key: str) -> None:
     """Raise :class:`ConfigError` unless ``value`` (plain Python, from the config) fits ``tp``."""
+    if _is_target_node(value) and not _own_check(tp):
+        HOOKS["component"](value, key)  # its own target's constructor says what it takes
+        return
     origin, args = typing.get_origin(tp), typing.get_args(tp)
     if tp is Any:
         return
     if origin is Annotated:
         base, meta = args[0], args[1:]
-        container = typing.get_origin(base) is list and isinstance(value, list)
-        if container or dataclasses.is_dataclass(base) or base is Any:
+        named = [m for m in meta if isinstance(m, Check)]
+        if named:
+            for m in named:
+                _run_check(m, value, key)
+            return
+        container = _is_sequence(base) and isinstance(value, list)
+        if container or dataclasses.is_dataclass(base) or typing.is_typeddict(base) or base is Any:
             check(base, value, key)  # an item's or a key's own message
         elif not _matches(base, value):
             raise _fail(key, tp, value)
@@ -225,15 +234,27 @@ def check(tp: Any, value: Any, key: str) -> None:
         if not any(type(value) is type(a) and value == a for a in args):
             raise _fail(key, tp, value)
         return
-    if origin is list:
-        if not isinstance(value, list):
+    if origin in SEQUENCES or tp in (list, tuple):
+        if not isinstance(value, (list, tuple)):
+            raise _fail(key, tp, value)
+        fixed = origin is tuple and args and args[-1] is not Ellipsis
+        if fixed and len(value) != len(args):
             raise _fail(key, tp, value)
         for i, item in enumerate(value):
-            check(args[0], item, f"{key}[{i}]")
+            check(args[i] if fixed else _item(tp), item, f"{key}[{i}]")
         return
-    if dataclasses.is_dataclass(tp):
+    if dataclasses.is_dataclass(tp) or typing.is_typeddict(tp):
         check_node(tp, value, key)
         return
+    if origin in MAPPINGS or tp in MAPPINGS or isinstance(tp, type) and issubclass(tp, Mapping):
+        if not isinstance(value, Mapping):  # a DictConfig too: a node the component builds itself
+            raise _fail(key, tp, value)
+        if len(args) == 2:  # a bare dict or DictConfig is not walked: its component builds it
+            for k, item in value.items():
+                check(args[1], item, f"{key}.{k}")
+        return
+    if origin is collections.abc.Callable or _is_plain_class(tp):
+        raise _fail(key, tp, value)  # a _target_ node was checked above: this is not one
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
             raise _fail(key, tp, value)
@@ -246,25 +267,35 @@ def check(tp: Any, value: Any, key: str) -> None:
         raise _fail(key, tp, value)
 
 
+def _keys(schema: type) -> tuple[dict[str, Any], set[str]]:
+    """A dataclass's or TypedDict's keys with their types, and those that may be left out."""
+    hints = typing.get_type_hints(schema, include_extras=True)
+    if typing.is_typeddict(schema):
+        return hints, set(schema.__optional_keys__)
+    fields = dataclasses.fields(schema)
+    none = dataclasses.MISSING
+    optional = {f.name for f in fields if f.default is not none or f.default_factory is not none}
+    return {f.name: hints[f.name] for f in fields}, optional
+
+
 def check_node(schema: type, node: Any, key: str) -> None:
-    """Check a config node (a dict) against a schema dataclass: its keys, then its ``check_node`` hook."""
+    """Check a config node (a dict) against a schema dataclass or TypedDict: its keys, then its
+    ``check_node`` hook."""
     if not isinstance(node, Mapping):
         raise _fail(key, schema, node)
-    hints = typing.get_type_hints(schema, include_extras=True)
-    names = [f.name for f in dataclasses.fields(schema)]
+    hints, optional = _keys(schema)
     prefix = f"{key}." if key else ""
-    for name in names:
+    for name, tp in hints.items():
         value = node.get(name, MISSING)
         if value is MISSING:
-            field = next(f for f in dataclasses.fields(schema) if f.name == name)
-            if field.default is not dataclasses.MISSING or field.default_factory is not dataclasses.MISSING:
+            if name in optional:
                 continue
-            raise _fail(prefix + name, hints[name], MISSING)
-        check(hints[name], value, prefix + name)
+            raise _fail(prefix + name, tp, MISSING)
+        check(tp, value, prefix + name)
     if not getattr(schema, "OPEN", False):
-        extra = sorted(str(k) for k in node if str(k) not in names)
+        extra = sorted(str(k) for k in node if str(k) not in hints)
         if extra:
-            known = ", ".join(sorted(names))
+            known = ", ".join(sorted(hints))
             raise ConfigError(f"{prefix}{extra[0]}: unknown key; {key or 'the config'} has {known}")
     hook = getattr(schema, "check_node", None)
     if hook is not None:

@@ -16,26 +16,32 @@
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import lightning as L
 import torch
 
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import Count, Epochs, Max, Min, PositiveInt
 
-KINDS = ("epochs", "steps", "converge")
+Kind = Literal["epochs", "steps", "converge"]
+KINDS = typing.get_args(Kind)
 
 
 @dataclass(frozen=True)
 class Budget:
-    kind: str = "epochs"
-    epochs: int = 12
-    steps: int = 300
-    patience: int = 3
-    window: int = 10
-    min_delta: float = 0.01
+    """A training budget: whole epochs, optimiser steps, or until the validation loss converges (a config
+    node of these keys: ``ae_baseline.budget``; the keys are what preflight checks)."""
+
+    kind: Kind = "epochs"
+    epochs: Epochs = 12
+    steps: Count = 300
+    patience: PositiveInt = 3
+    window: PositiveInt = 10
+    min_delta: Annotated[float, Min(0), Max(1, open=True)] = 0.01
 
     @classmethod
     def of(cls, cfg: Mapping[str, Any], key: str) -> Budget:

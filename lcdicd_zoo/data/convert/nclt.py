@@ -29,6 +29,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated, Literal
 
 import cv2
 import numpy as np
@@ -38,7 +39,9 @@ from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
 from lcdicd_zoo.data.convert.coco_import import coco_annotations, coco_stems, read_coco
 from lcdicd_zoo.data.convert.converter import Converter
 from lcdicd_zoo.data.format_v1 import read_rgb
+from lcdicd_zoo.markers import Max, Min, PositiveInt, Weight
 
+Rotation = Literal["cw", "ccw", "none"]
 ROTATIONS = {"cw": cv2.ROTATE_90_CLOCKWISE, "ccw": cv2.ROTATE_90_COUNTERCLOCKWISE, "none": None}
 _DATE = re.compile(r"^\d{4}-\d{2}-\d{2}$")
 _CHUNK = 2048  # queries per block of the nearest-reference distance matrix
@@ -105,15 +108,15 @@ def nearest_references(query: Frames, ref: Frames, max_distance_m: float, max_ya
 class NCLTConverter(Converter):
     def __init__(
         self,
-        camera: int = 5,
-        stride: int = 1,
-        rotate: str = "cw",
+        camera: Annotated[int, Min(0), Max(5)] = 5,  # Cam0..Cam5
+        stride: PositiveInt = 1,
+        rotate: Rotation = "cw",
         map_sessions: Sequence[str] | None = None,
         query_sessions: Sequence[str] | None = None,
         train_sessions: Sequence[str] = (),
-        max_distance_m: float = 5.0,
-        max_yaw_deg: float = 30.0,
-        max_time_gap_s: float = 0.1,
+        max_distance_m: Weight = 5.0,
+        max_yaw_deg: Weight = 30.0,
+        max_time_gap_s: Weight = 0.1,
         annotations: str | None = None,
     ) -> None:
         if int(camera) not in range(6):

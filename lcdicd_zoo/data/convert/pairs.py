@@ -25,7 +25,9 @@ pair's changes in t1's pixels: what a change detector learns from.
 from __future__ import annotations
 
 import logging
+import typing
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -33,8 +35,9 @@ from lcdicd_zoo.data.convert.base import IMAGE_EXTS, ConvertError, list_images, 
 from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
 from lcdicd_zoo.data.convert.converter import Converter
 
-MASK_RULES = ("nonzero", "white", "black")
-MISSING_MASK = ("error", "skip")
+MaskRule = Literal["nonzero", "white", "black"]
+MissingMask = Literal["error", "skip"]
+MASK_RULES, MISSING_MASK = typing.get_args(MaskRule), typing.get_args(MissingMask)
 #: the folder namings detected, (t0, t1, mask), in the order they are tried
 LAYOUTS = (("t0", "t1", "mask"), ("A", "B", "label"), ("im1", "im2", "label"))
 SPLITS = ("train", "val", "test")  # the split list files SRC/list/<split>.txt
@@ -106,12 +109,12 @@ def read_split_lists(src: Path) -> dict[str, list[tuple[int, str]]]:
 class PairsConverter(Converter):
     def __init__(
         self,
-        mask_rule: str = "nonzero",
+        mask_rule: MaskRule = "nonzero",
         category: str = "change",
         t0: str | None = None,
         t1: str | None = None,
         mask: str | None = None,
-        missing_mask: str = "error",
+        missing_mask: MissingMask = "error",
     ) -> None:
         if mask_rule not in MASK_RULES:
             raise ConvertError(f"converter.mask_rule must be one of {MASK_RULES}, got {mask_rule!r}")

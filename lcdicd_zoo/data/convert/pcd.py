@@ -14,8 +14,10 @@ the images with ``2k <= index mod 10 < 2k + 2``: those become map / query pairs,
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Annotated, Literal
 
 import numpy as np
 
@@ -23,8 +25,10 @@ from lcdicd_zoo.data.convert.base import ConvertError, list_images, match_stems,
 from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
 from lcdicd_zoo.data.convert.converter import Converter
 from lcdicd_zoo.data.convert.pairs import binary_change
+from lcdicd_zoo.markers import Len, Max, Min
 
-SUBSETS = ("GSV", "TSUNAMI")
+Subset = Literal["GSV", "TSUNAMI"]
+SUBSETS = typing.get_args(Subset)
 
 
 def in_test_fold(index: int, fold: int) -> bool:
@@ -33,7 +37,11 @@ def in_test_fold(index: int, fold: int) -> bool:
 
 
 class PCDConverter(Converter):
-    def __init__(self, subsets: Sequence[str] = SUBSETS, fold: int | None = None) -> None:
+    def __init__(
+        self,
+        subsets: Annotated[Sequence[Subset], Len(1)] = SUBSETS,
+        fold: Annotated[int, Min(0), Max(4)] | None = None,  # the test fold of 5; null: every image
+    ) -> None:
         unknown = sorted(set(subsets) - set(SUBSETS))
         if unknown or not subsets:
             raise ConvertError(

@@ -24,8 +24,10 @@ pair.
 from __future__ import annotations
 
 import re
+import typing
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Annotated, Literal
 
 import numpy as np
 
@@ -38,8 +40,10 @@ from lcdicd_zoo.data.convert.base import (
 )
 from lcdicd_zoo.data.convert.builder import BenchmarkBuilder
 from lcdicd_zoo.data.convert.converter import Converter
+from lcdicd_zoo.markers import Max, Min, NonNegativeInt
 
-LAYOUTS = ("auto", "raw", "binary")
+Layout = Literal["auto", "raw", "binary"]
+LAYOUTS = typing.get_args(Layout)
 SPLITS = ("train", "test")
 _RGB = re.compile(r"^([12])_(.+)$")
 _GT = re.compile(r"^gt(.+)$")
@@ -63,9 +67,9 @@ def detect_layout(src: Path) -> str:
 class VLCMUCDConverter(Converter):
     def __init__(
         self,
-        layout: str = "auto",
-        min_change_class: int = 2,
-        ignore_value: int = 255,
+        layout: Layout = "auto",
+        min_change_class: NonNegativeInt = 2,
+        ignore_value: Annotated[int, Min(0), Max(255)] = 255,
         class_names: Mapping[int, str] | None = None,
         all_angles: bool = False,
     ) -> None:

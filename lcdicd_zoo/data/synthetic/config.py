@@ -16,9 +16,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from lcdicd_zoo.markers import MAX_SIDE  # pixels: an image's side (every image and input size's bound too)
+
 #: generous bounds (README, "Command line", **Errors.**): a typo is refused instead of hanging or
 #: running out of memory
-MAX_SIDE = 8192  # pixels: an image's side (the schemas' bound on every image and input size too)
 MAX_PLACES = 100_000  # places of one kind (route, distractor, train)
 # Bump whenever the generator's output (any image byte or JSON value) changes for the same config.
 # 1.1.0: train images carry their objects' boxes (format 1.2); 1.2.0: train pairs (format 1.3)

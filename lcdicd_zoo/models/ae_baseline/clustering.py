@@ -10,7 +10,9 @@ Descriptors (``ae_baseline.descriptor.kind``):
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Sequence
+from typing import Literal, TypedDict
 
 import cv2
 import numpy as np
@@ -20,9 +22,25 @@ from sklearn.cluster import KMeans
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import PositiveInt, Size
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 
-DESCRIPTORS = ("thumbnail", "generic_ae")
+DescriptorKind = Literal["thumbnail", "generic_ae"]
+DESCRIPTORS = typing.get_args(DescriptorKind)
+
+
+class Descriptor(TypedDict):
+    """``ae_baseline.descriptor``: what k-means clusters the map images by."""
+
+    kind: DescriptorKind
+    size: Size
+
+
+class KMeansSettings(TypedDict):
+    """``ae_baseline.kmeans``: scikit-learn's restarts and iterations."""
+
+    n_init: PositiveInt
+    max_iter: PositiveInt
 
 
 def thumbnail(rgb: np.ndarray, size: Sequence[int]) -> np.ndarray:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import logging
 import time
+import typing
+from typing import Literal
 
 import numpy as np
 
@@ -17,7 +19,8 @@ from lcdicd_zoo.training import find_or_fit
 
 log = logging.getLogger(__name__)
 
-SELECTIONS = ("auto", "gt_reference", "nearest_centroid")
+Selection = Literal["auto", "gt_reference", "nearest_centroid"]
+SELECTIONS = typing.get_args(Selection)
 
 
 class AEBaselineDetector(ChangeDetector):
@@ -31,7 +34,7 @@ class AEBaselineDetector(ChangeDetector):
 
     retrieves = False
 
-    def __init__(self, model: AEBaselineTrainable, selection: str = "auto") -> None:
+    def __init__(self, model: AEBaselineTrainable, selection: Selection = "auto") -> None:
         if selection not in SELECTIONS:
             raise ConfigError(f"method.ae_baseline.selection must be one of {SELECTIONS}, got {selection!r}")
         self.model, self.selection = model, selection

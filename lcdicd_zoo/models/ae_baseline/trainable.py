@@ -9,8 +9,9 @@ cluster (the same for every k), or until the training loss settles (:mod:`lcdicd
 from __future__ import annotations
 
 import logging
+import typing
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import lightning as L
 import numpy as np
@@ -27,7 +28,15 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.export import ExportSamples, OnnxGraph, ReconstructionErrorGraph
-from lcdicd_zoo.models.ae_baseline.clustering import DESCRIPTORS, describe, fit_kmeans, session_groups
+from lcdicd_zoo.markers import MAX_CLUSTERS, Batch, Checkpoint, Limit, Min, NonNegativeInt
+from lcdicd_zoo.models.ae_baseline.clustering import (
+    DESCRIPTORS,
+    Descriptor,
+    KMeansSettings,
+    describe,
+    fit_kmeans,
+    session_groups,
+)
 from lcdicd_zoo.models.ae_baseline.torch_model import ClusteredAutoencoders
 from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
@@ -70,7 +79,8 @@ class TensorImages(Dataset):
         return {"image": self.images[index]}
 
 
-INITS = ("scratch", "shared", "generic_ae")
+Init = Literal["scratch", "shared", "generic_ae"]
+INITS = typing.get_args(Init)
 
 
 class AEBaselineTrainable:
@@ -92,19 +102,19 @@ class AEBaselineTrainable:
     def __init__(
         self,
         name: str,
-        k: int,
-        variant: str,
-        descriptor: DictConfig,
-        kmeans: DictConfig,
-        module: DictConfig,
-        budget: DictConfig,
-        batch_size: int,
-        init: str = "scratch",
-        shared_budget: DictConfig | None = None,
-        generic_ae: DictConfig | None = None,
-        num_workers: int = 0,
+        k: Annotated[int, Min(1), Limit(MAX_CLUSTERS)],
+        variant: Literal["generic", "season_specific"],
+        descriptor: Descriptor,
+        kmeans: KMeansSettings,
+        module: DictConfig,  # a GenericAE config, built per cluster
+        budget: Budget,  # its keys, as a config node
+        batch_size: Batch,
+        init: Init = "scratch",
+        shared_budget: Budget | None = None,
+        generic_ae: DictConfig | None = None,  # the generic AE's model config
+        num_workers: NonNegativeInt = 0,
         inner_progress: bool = False,
-        checkpoint: str | None = None,
+        checkpoint: Checkpoint = None,
     ) -> None:
         self.name, self.k, self.variant = name, int(k), str(variant)
         self.descriptor, self.kmeans = to_plain(descriptor), to_plain(kmeans)

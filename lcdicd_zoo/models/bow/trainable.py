@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import torch
 
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import crop_boxes, to_tensor
-from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.errors import ConfigError, UserError
+from lcdicd_zoo.markers import MAX_DIM, Checkpoint, Count, Limit, Min, PositiveInt, Size
 from lcdicd_zoo.models.bow.vocabulary import Detector, assign, describe, fit_words, idf_weights, word_counts
 
 log = logging.getLogger(__name__)
@@ -34,15 +35,24 @@ class BowVocabTrainable:
 
     max_epochs = 1  # `train` checks the Trainer config with a model's epoch budget; a vocabulary has none
 
+    @staticmethod
+    def check_settings(settings: Mapping[str, Any], key: str) -> None:
+        """Preflight: k-means needs at least one descriptor per word."""
+        if settings["max_descriptors"] < settings["words"]:
+            raise ConfigError(
+                f"{key}.max_descriptors: {settings['max_descriptors']} is fewer than "
+                f"words={settings['words']}"
+            )
+
     def __init__(
         self,
         name: str,
-        size: Sequence[int],
-        words: int,
-        detector: Mapping[str, Any],
-        max_descriptors: int = 50000,
-        max_iter: int = 50,
-        checkpoint: str | None = None,
+        size: Size,
+        words: Annotated[int, Min(2), Limit(MAX_DIM)],
+        detector: Detector,  # its keys, as a config node
+        max_descriptors: Count = 50000,
+        max_iter: PositiveInt = 50,
+        checkpoint: Checkpoint = None,
     ) -> None:
         self.name, self.checkpoint = name, checkpoint
         self.size = (int(size[0]), int(size[1]))

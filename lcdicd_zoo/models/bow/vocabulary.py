@@ -23,11 +23,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated, Literal
 
 import cv2
 import numpy as np
 import torch
 import torch.nn.functional as F
+
+from lcdicd_zoo.markers import Min, NonNegativeInt, PositiveInt, Weight
 
 CHUNK = 8192  # descriptors per distance block
 
@@ -36,14 +39,14 @@ CHUNK = 8192  # descriptors per distance block
 class Detector:
     """OpenCV keypoint detector and descriptor settings (``bow_vocab.detector``)."""
 
-    kind: str = "orb"  # orb | sift
-    n_features: int = 200  # at most this many keypoints per crop (the strongest)
-    fast_threshold: int = 10  # ORB's FAST threshold
-    edge_threshold: int = 15  # ORB: keypoints this far from the border at least (>= patch_size)
-    patch_size: int = 15  # ORB: the descriptor's patch side
-    n_levels: int = 4  # ORB: pyramid levels
-    scale_factor: float = 1.2  # ORB: pyramid scale step
-    contrast_threshold: float = 0.04  # SIFT's contrast threshold
+    kind: Literal["orb", "sift"] = "orb"
+    n_features: PositiveInt = 200  # at most this many keypoints per crop (the strongest)
+    fast_threshold: PositiveInt = 10  # ORB's FAST threshold
+    edge_threshold: NonNegativeInt = 15  # ORB: keypoints this far from the border at least (>= patch_size)
+    patch_size: Annotated[int, Min(2)] = 15  # ORB: the descriptor's patch side
+    n_levels: PositiveInt = 4  # ORB: pyramid levels
+    scale_factor: Annotated[float, Min(1, open=True)] = 1.2  # ORB: pyramid scale step
+    contrast_threshold: Weight = 0.04  # SIFT's contrast threshold
 
     def __post_init__(self) -> None:
         if self.kind not in ("orb", "sift"):

@@ -11,6 +11,7 @@ from typing import Any
 
 from torch import Tensor
 
+from lcdicd_zoo.markers import Positive, PositiveInt
 from lcdicd_zoo.models.differencing import batched as bat
 from lcdicd_zoo.models.differencing.pca_kmeans import pca_kmeans_score
 from lcdicd_zoo.models.differencing.pixel import change_magnitude, cva_score, pixel_difference
@@ -27,7 +28,7 @@ class PixelDiffDetector(ReferenceDetector):
         self,
         retrieval: ReferenceRetrieval,
         pooling: Any,
-        sigma: float = 1.0,
+        sigma: Positive = 1.0,
         normalize: bool = True,
         registration: HomographyRegistration | None = None,
         uncovered_loc: float = 0.0,
@@ -50,8 +51,8 @@ class SSIMDiffDetector(ReferenceDetector):
         self,
         retrieval: ReferenceRetrieval,
         pooling: Any,
-        sigma: float = 1.5,
-        radius: int = 5,
+        sigma: Positive = 1.5,
+        radius: PositiveInt = 5,
         registration: HomographyRegistration | None = None,
         uncovered_loc: float = 0.0,
         batched: bool = False,
@@ -74,7 +75,7 @@ class CVADetector(ReferenceDetector):
         retrieval: ReferenceRetrieval,
         pooling: Any,
         normalize: bool = True,
-        bins: int = 256,
+        bins: PositiveInt = 256,
         registration: HomographyRegistration | None = None,
         uncovered_loc: float = 0.0,
         batched: bool = False,
@@ -96,9 +97,9 @@ class PCAKMeansDetector(ReferenceDetector):
         self,
         retrieval: ReferenceRetrieval,
         pooling: Any,
-        block: int = 5,
-        n_components: int = 3,
-        iterations: int = 30,
+        block: PositiveInt = 5,
+        n_components: PositiveInt = 3,
+        iterations: PositiveInt = 30,
         normalize: bool = True,
         registration: HomographyRegistration | None = None,
         uncovered_loc: float = 0.0,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Annotated, Any
 
 import torch
 import torch.nn.functional as F
@@ -12,6 +12,7 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FeatureExtractor, file_digest
+from lcdicd_zoo.markers import Len, PositiveInt
 from lcdicd_zoo.models.generic_ae.trainable import GenericAETrainable
 from lcdicd_zoo.training import find_or_fit
 
@@ -26,7 +27,10 @@ class GenericAEFeature(FeatureExtractor):
     """
 
     def __init__(
-        self, model: GenericAETrainable, normalize: bool = True, map_layers: Sequence[int] = (2,)
+        self,
+        model: GenericAETrainable,
+        normalize: bool = True,
+        map_layers: Annotated[Sequence[PositiveInt], Len(1)] = (2,),  # encoder stages of feature_map
     ) -> None:
         super().__init__()
         self.model = model

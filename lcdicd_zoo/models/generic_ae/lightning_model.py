@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import lightning as L
 import numpy as np
@@ -12,6 +11,7 @@ import torch
 import torch.nn.functional as F
 
 from lcdicd_zoo.data.format_v1 import write_image
+from lcdicd_zoo.markers import Optimizer, PositiveInt, Scheduler
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 from lcdicd_zoo.training.optim import lightning_optimizers
 
@@ -28,11 +28,11 @@ class GenericAE(L.LightningModule):
     def __init__(
         self,
         net: ConvAutoencoder,
-        optimizer: Callable[..., torch.optim.Optimizer],
-        scheduler: Callable[..., torch.optim.lr_scheduler.LRScheduler] | None = None,
-        n_previews: int = 8,
+        optimizer: Optimizer,  # a _partial_ torch optimiser
+        scheduler: Scheduler = None,  # null or a _partial_ torch LR scheduler
+        n_previews: PositiveInt = 8,
         preview_dir: str | None = None,
-        scheduler_interval: str = "epoch",
+        scheduler_interval: Literal["epoch", "step"] = "epoch",
     ) -> None:
         super().__init__()
         self.save_hyperparameters(logger=False, ignore=["net"])

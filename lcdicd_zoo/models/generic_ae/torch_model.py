@@ -8,14 +8,19 @@ convolutions back to the input channels, then a sigmoid. The bottleneck (``chann
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import NamedTuple
+import typing
+from collections.abc import Mapping, Sequence
+from typing import Any, Literal, NamedTuple
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-NORMS = ("batch", "instance", "group", "none")
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import ChannelList, OddInt, PositiveInt, Size, stride2_rule
+
+Norm = Literal["batch", "instance", "group", "none"]
+NORMS = typing.get_args(Norm)
 
 
 class AEOutput(NamedTuple):
@@ -36,13 +41,20 @@ def _norm(kind: str, channels: int) -> nn.Module:
 
 
 class ConvAutoencoder(nn.Module):
+    @staticmethod
+    def check_settings(settings: Mapping[str, Any], key: str) -> None:
+        """Preflight: every stage halves the input exactly."""
+        reason = stride2_rule(settings, key)
+        if reason:
+            raise ConfigError(reason)
+
     def __init__(
         self,
-        in_channels: int = 3,
-        channels: Sequence[int] = (128, 64, 32, 16),
-        kernel_size: int = 3,
-        norm: str = "batch",
-        input_size: Sequence[int] = (256, 256),
+        in_channels: PositiveInt = 3,
+        channels: ChannelList = (128, 64, 32, 16),
+        kernel_size: OddInt = 3,
+        norm: Norm = "batch",
+        input_size: Size = (256, 256),
     ) -> None:
         super().__init__()
         #: the constructor's arguments, stored with exported weights so they load without this config

@@ -17,6 +17,7 @@ from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.datamodule import BenchmarkDataModule
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
+from lcdicd_zoo.markers import Batch, Checkpoint, Epochs, Fraction, NonNegativeInt
 from lcdicd_zoo.models.generic_ae.lightning_model import GenericAE
 from lcdicd_zoo.models.generic_ae.torch_model import ConvAutoencoder
 from lcdicd_zoo.models.generic_ae.weights import export_weights, load_network
@@ -39,12 +40,12 @@ class GenericAETrainable:
     def __init__(
         self,
         name: str,
-        module: DictConfig,
-        max_epochs: int,
-        batch_size: int,
-        val_fraction: float,
-        num_workers: int = 0,
-        checkpoint: str | None = None,
+        module: DictConfig,  # a GenericAE config, built when it trains
+        max_epochs: Epochs,
+        batch_size: Batch,
+        val_fraction: Fraction,
+        num_workers: NonNegativeInt = 0,
+        checkpoint: Checkpoint = None,
     ) -> None:
         self.name, self.module = name, module
         self.max_epochs, self.batch_size = int(max_epochs), int(batch_size)

@@ -25,6 +25,7 @@ from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.base import FeatureExtractor
 from lcdicd_zoo.fusion.pixel_cue import cell_distances, paste_cells
 from lcdicd_zoo.fusion.pooling import fuse_and_pool, fuse_and_pool_each
+from lcdicd_zoo.markers import Batch, Count, Weight
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_ragged, prepare_map_index
 from lcdicd_zoo.models.lcdicd.reference_parts import (
     ReferenceParts,
@@ -37,6 +38,8 @@ from lcdicd_zoo.models.lcdicd.reference_parts import (
 from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth, reads_image
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.retrieval.index import DenseIndex, Found, MapIndex, NBNNWeights
+from lcdicd_zoo.retrieval.nbnn import Distance, OprWeighting
+from lcdicd_zoo.retrieval.ranks import RankMethod
 
 log = logging.getLogger(__name__)
 
@@ -52,14 +55,14 @@ class LCDICDDetector(ChangeDetector):
         feature: FeatureExtractor,
         fusion: Any,
         pooling: Any,
-        n_hypotheses: int = 10,
-        w_full: float = 1.0,
-        w_opr: float = 1.0 / 20,
+        n_hypotheses: Count = 10,
+        w_full: Weight = 1.0,
+        w_opr: Weight = 1.0 / 20,
         squared: bool = False,
-        opr_weighting: str = "paper_total",
-        distance: str = "exact",
-        rank_method: str = "count",
-        batch_images: int = 16,
+        opr_weighting: OprWeighting = "paper_total",
+        distance: Distance = "exact",
+        rank_method: RankMethod = "count",
+        batch_images: Batch = 16,
         cache_features: bool = True,
         progress: bool = True,
         index: MapIndex | None = None,

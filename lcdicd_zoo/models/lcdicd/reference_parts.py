@@ -13,9 +13,10 @@ query finds background at the expected place and ranks badly.
 from __future__ import annotations
 
 import logging
+import typing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import cv2
 import numpy as np
@@ -26,6 +27,7 @@ from lcdicd_zoo.configs import fingerprint
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.markers import Count, Min, Positive, Weight
 from lcdicd_zoo.proposals.base import proposal_boxes, reads_ground_truth
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.retrieval.nbnn import part_distances
@@ -33,7 +35,8 @@ from lcdicd_zoo.store import obtain
 from lcdicd_zoo.training.cache import benchmark_fingerprint, cache_root, config_key
 
 BOXES = "boxes.pt"
-ALIGNMENTS = ("parts", "identity")
+Alignment = Literal["parts", "identity"]
+ALIGNMENTS = typing.get_args(Alignment)
 
 log = logging.getLogger(__name__)
 
@@ -42,12 +45,13 @@ log = logging.getLogger(__name__)
 class ReferenceParts:
     """How reference-side parts are made and aligned (the config ``conf/reference_parts/*.yaml``)."""
 
-    alignment: str = "parts"  # parts: a homography from the matched parts' box corners | identity
-    top: int | None = None  # hypotheses given reference parts, best first (None: all Y)
-    min_matches: int = 4  # mutual nearest-neighbour part pairs needed to estimate a homography
-    ransac_px: float = 10.0  # RANSAC reprojection threshold on the box corners, query pixels
-    max_area_ratio: float = 2.0  # the homography maps the image to an area within [1/r, r] of it, convex
-    min_side: float = 1.0  # a warped box clipped to the query narrower or lower than this (px) is dropped
+    alignment: Alignment = "parts"  # parts: a homography from the matched parts' box corners | identity
+    top: Count | None = None  # hypotheses given reference parts, best first (None: all Y)
+    min_matches: Count = 4  # mutual nearest-neighbour part pairs needed to estimate a homography
+    ransac_px: Positive = 10.0  # RANSAC reprojection threshold on the box corners, query pixels
+    # the homography maps the image to an area within [1/r, r] of it, convex
+    max_area_ratio: Annotated[float, Min(1)] = 2.0
+    min_side: Weight = 1.0  # a warped box clipped to the query narrower or lower than this (px) is dropped
 
     def __post_init__(self) -> None:
         if self.alignment not in ALIGNMENTS:

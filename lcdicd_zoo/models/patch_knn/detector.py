@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import logging
 import time
+import typing
 from collections import defaultdict
+from typing import Literal
 
 import torch
 import torch.nn.functional as F
@@ -27,13 +29,15 @@ from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.features.base import FeatureExtractor, require_feature_map
+from lcdicd_zoo.markers import Batch, Count, Dim, PositiveInt, Seed, Weight
 from lcdicd_zoo.models.differencing.filters import masked_blur
 from lcdicd_zoo.models.patch_knn.torch_model import greedy_coreset, nearest_distance, patch_features
 from lcdicd_zoo.models.reference.retrieval import ReferenceRetrieval, load_reference
 
 log = logging.getLogger(__name__)
 
-SOURCES = ("map", "reference")
+Source = Literal["map", "reference"]
+SOURCES = typing.get_args(Source)
 
 
 class PatchKNNDetector(ChangeDetector):
@@ -42,15 +46,15 @@ class PatchKNNDetector(ChangeDetector):
     def __init__(
         self,
         backbone: FeatureExtractor,
-        source: str = "map",
-        bank_size: int = 4096,
-        max_candidates: int = 100_000,
-        projection_dim: int | None = 128,
-        neighbourhood: int = 3,
-        sigma: float = 4.0,
+        source: Source = "map",
+        bank_size: Count = 4096,
+        max_candidates: Count = 100_000,
+        projection_dim: Dim | None = 128,
+        neighbourhood: PositiveInt = 3,
+        sigma: Weight = 4.0,
         retrieval: ReferenceRetrieval | None = None,
-        batch_images: int = 16,
-        seed: int = 0,
+        batch_images: Batch = 16,
+        seed: Seed = 0,
         progress: bool = True,
     ) -> None:
         if source not in SOURCES:

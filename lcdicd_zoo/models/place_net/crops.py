@@ -32,6 +32,7 @@ import torch
 from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord
 from lcdicd_zoo.data.tensors import crop_boxes, to_tensor
 from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.markers import Unit, Weight
 from lcdicd_zoo.proposals import proposal_boxes
 
 
@@ -54,11 +55,11 @@ class Augment:
     """Per crop, uniform in ``[-x, x]``: the box centre moved by ``shift`` of its size, its sides scaled
     by ``e^u``, ``|u| <= ln(1 + scale)``; brightness, contrast and saturation gains ``1 + u``."""
 
-    shift: float = 0.06
-    scale: float = 0.08
-    brightness: float = 0.2
-    contrast: float = 0.2
-    saturation: float = 0.2
+    shift: Weight = 0.06
+    scale: Weight = 0.08
+    brightness: Unit = 0.2
+    contrast: Unit = 0.2
+    saturation: Unit = 0.2
 
 
 def _uniform(n: int, half: float) -> torch.Tensor:

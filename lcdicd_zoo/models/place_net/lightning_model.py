@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import lightning as L
 import torch
 
+from lcdicd_zoo.markers import Built, Optimizer, Scheduler
 from lcdicd_zoo.models.place_net.torch_model import PlaceNet
 from lcdicd_zoo.training.optim import lightning_optimizers
 
@@ -25,10 +25,10 @@ class PlaceNetModule(L.LightningModule):
     def __init__(
         self,
         net: PlaceNet,
-        loss: torch.nn.Module,
-        optimizer: Callable[..., torch.optim.Optimizer],
-        miner: torch.nn.Module | None = None,
-        scheduler: Callable[..., torch.optim.lr_scheduler.LRScheduler] | None = None,
+        loss: Built,  # a metric-learning loss (pytorch-metric-learning's)
+        optimizer: Optimizer,  # a _partial_ torch optimiser
+        miner: Built = None,  # null or a pair miner
+        scheduler: Scheduler = None,  # null or a _partial_ torch LR scheduler
     ) -> None:
         super().__init__()
         self.save_hyperparameters(logger=False, ignore=["net", "loss", "miner"])

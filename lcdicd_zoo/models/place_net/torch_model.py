@@ -10,13 +10,19 @@ shifts); a linear projection to ``dim``; L2 normalisation. Input: ``(B, 3, h, w)
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import typing
+from collections.abc import Mapping
+from typing import Any, Literal
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-POOLS = ("gem", "flatten")
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import ChannelList, Dim, Positive, Size, stride2_rule
+
+Pool = Literal["gem", "flatten"]
+POOLS = typing.get_args(Pool)
 
 
 class GeM(nn.Module):
@@ -32,13 +38,20 @@ class GeM(nn.Module):
 
 
 class PlaceNet(nn.Module):
+    @staticmethod
+    def check_settings(settings: Mapping[str, Any], key: str) -> None:
+        """Preflight: every stage halves the input exactly."""
+        reason = stride2_rule(settings, key)
+        if reason:
+            raise ConfigError(reason)
+
     def __init__(
         self,
-        channels: Sequence[int] = (16, 32, 64, 128),
-        dim: int = 128,
-        input_size: Sequence[int] = (64, 64),
-        pool: str = "flatten",
-        p: float = 3.0,
+        channels: ChannelList = (16, 32, 64, 128),
+        dim: Dim = 128,
+        input_size: Size = (64, 64),
+        pool: Pool = "flatten",
+        p: Positive = 3.0,  # the GeM exponent
     ) -> None:
         super().__init__()
         #: the constructor's arguments, stored with exported weights so they load without this config

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import lightning as L
 import torch
@@ -17,6 +16,7 @@ from lcdicd_zoo.configs import to_plain
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.export import ExportSamples, OnnxGraph, feature_graph
+from lcdicd_zoo.markers import MAX_BATCH, Checkpoint, Epochs, Limit, Min, NonNegativeInt
 from lcdicd_zoo.models.place_net.crops import Augment, PlaceCrops, collate_classes, place_groups
 from lcdicd_zoo.models.place_net.lightning_model import PlaceNetModule
 from lcdicd_zoo.models.place_net.torch_model import PlaceNet
@@ -43,13 +43,13 @@ class PlaceNetTrainable:
     def __init__(
         self,
         name: str,
-        module: DictConfig,
-        proposal: DictConfig,
-        max_epochs: int,
-        batch_classes: int,
-        augment: Mapping[str, float] | None = None,
-        num_workers: int = 0,
-        checkpoint: str | None = None,
+        module: DictConfig,  # a PlaceNetModule config, built when it trains
+        proposal: DictConfig,  # the boxes it learns from (the run's proposal config)
+        max_epochs: Epochs,
+        batch_classes: Annotated[int, Min(2), Limit(MAX_BATCH)],
+        augment: Augment | None = None,  # its keys, as a config node
+        num_workers: NonNegativeInt = 0,
+        checkpoint: Checkpoint = None,
     ) -> None:
         self.name, self.module, self.proposal = name, module, proposal
         self.max_epochs, self.batch_classes = int(max_epochs), int(batch_classes)

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import lightning as L
 import torch
 import torch.nn.functional as F
 
+from lcdicd_zoo.markers import Optimizer, Scheduler, Weight
 from lcdicd_zoo.models.proposal_net.torch_model import ObjectnessNet
 from lcdicd_zoo.training.optim import lightning_optimizers
 
@@ -34,9 +34,9 @@ class ProposalNet(L.LightningModule):
     def __init__(
         self,
         net: ObjectnessNet,
-        optimizer: Callable[..., torch.optim.Optimizer],
-        scheduler: Callable[..., torch.optim.lr_scheduler.LRScheduler] | None = None,
-        size_weight: float = 0.1,
+        optimizer: Optimizer,  # a _partial_ torch optimiser
+        scheduler: Scheduler = None,  # null or a _partial_ torch LR scheduler
+        size_weight: Weight = 0.1,
     ) -> None:
         super().__init__()
         self.save_hyperparameters(logger=False, ignore=["net"])

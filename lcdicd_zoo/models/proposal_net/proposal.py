@@ -24,7 +24,7 @@ import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Annotated, Any, ClassVar
 
 import torch
 from torch import Tensor, nn
@@ -35,6 +35,7 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.features.base import file_digest
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict, torchvision_weights
+from lcdicd_zoo.markers import Count, NonNegativeInt, Rule, Unit
 from lcdicd_zoo.models.proposal_net.torch_model import ObjectnessNet, decode
 from lcdicd_zoo.models.proposal_net.trainable import WEIGHTS, ProposalNetTrainable, box_source
 from lcdicd_zoo.proposals.base import as_boxes, grid5_rows
@@ -47,17 +48,22 @@ def _is_path(weights: str) -> bool:
     return bool(Path(weights).suffix) or "/" in weights
 
 
+def _named(value: str) -> str | None:
+    return None if value else "empty"
+
+
 @dataclass(frozen=True)
 class DetectorProposals:
     """grid5 plus at most ``top_k`` detections scoring ``>= score_threshold``, after class-agnostic NMS."""
 
-    model: Any = None  # the ProposalNetTrainable (``${proposal_net}``): its net's shape and cache entry
-    architecture: str = OWN  # proposal_net, or a torchvision.models.detection builder name
+    model: ProposalNetTrainable | None = None  # ``${proposal_net}``: its net's shape and cache entry
+    # proposal_net, or a torchvision.models.detection builder name
+    architecture: Annotated[str, Rule(_named, what="a model name")] = OWN
     weights: str | None = None  # null: proposal_net trained on the train role; a state-dict path; DEFAULT
-    score_threshold: float = 0.02  # detections scoring below this are dropped (conf/proposal/detector.yaml)
-    top_k: int = 20  # most detection boxes per image (after NMS), best first
-    nms_iou: float = 0.5  # a box overlapping a better one by more IoU than this is dropped
-    candidates: int = 100  # heat-map peaks decoded per image before the threshold (proposal_net)
+    score_threshold: Unit = 0.02  # detections scoring below this are dropped (conf/proposal/detector.yaml)
+    top_k: NonNegativeInt = 20  # most detection boxes per image (after NMS), best first
+    nms_iou: Unit = 0.5  # a box overlapping a better one by more IoU than this is dropped
+    candidates: Count = 100  # heat-map peaks decoded per image before the threshold (proposal_net)
 
     reads_image: ClassVar[bool] = True
     reads_ground_truth: ClassVar[bool] = False

@@ -9,12 +9,15 @@ resized to ``input_size`` by the caller; :func:`decode` turns the heads into box
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import NamedTuple
+from collections.abc import Mapping, Sequence
+from typing import Annotated, Any, NamedTuple
 
 import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
+
+from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import Channels, Len, Size, stride2_rule
 
 OUTPUT_STRIDE = 4  # the heads' map is the input at 1/4 (two encoder stages up from the deepest)
 
@@ -35,10 +38,19 @@ class ObjectnessNet(nn.Module):
     """CenterNet with one class on a small CNN; ``input_size`` (H, W) must be divisible by
     ``2 ** len(channels)``."""
 
+    @staticmethod
+    def check_settings(settings: Mapping[str, Any], key: str) -> None:
+        """Preflight: every stage halves the input exactly."""
+        reason = stride2_rule(settings, key)
+        if reason:
+            raise ConfigError(reason)
+
     def __init__(
-        self, channels: Sequence[int] = (16, 32, 64, 96), head_channels: int = 32,
-        input_size: Sequence[int] = (240, 320),
-    ) -> None:  # fmt: skip
+        self,
+        channels: Annotated[Sequence[Channels], Len(2)] = (16, 32, 64, 96),  # >= 2 stages: output stride 4
+        head_channels: Channels = 32,
+        input_size: Size = (240, 320),
+    ) -> None:
         super().__init__()
         self.channels = [int(c) for c in channels]
         if len(self.channels) < 2:

@@ -22,6 +22,7 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict
+from lcdicd_zoo.markers import Batch, Checkpoint, Epochs, Fraction
 from lcdicd_zoo.models.proposal_net.lightning_model import ProposalNet
 from lcdicd_zoo.models.proposal_net.torch_model import OUTPUT_STRIDE, ObjectnessNet
 from lcdicd_zoo.training import fit
@@ -145,12 +146,12 @@ class ProposalNetTrainable:
     def __init__(
         self,
         name: str,
-        module: DictConfig,
-        max_epochs: int,
-        batch_size: int,
-        val_fraction: float,
+        module: DictConfig,  # a ProposalNet config, built when it trains
+        max_epochs: Epochs,
+        batch_size: Batch,
+        val_fraction: Fraction,
         flip: bool = True,
-        checkpoint: str | None = None,
+        checkpoint: Checkpoint = None,
     ) -> None:
         self.name, self.module = name, module
         self.max_epochs, self.batch_size = int(max_epochs), int(batch_size)

@@ -20,8 +20,9 @@ cover (fully) are marked uncovered in the mask :func:`warp_to_query` returns.
 
 from __future__ import annotations
 
+import typing
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Annotated, Literal, NamedTuple
 
 import cv2
 import numpy as np
@@ -29,10 +30,13 @@ import torch
 from torch import Tensor
 
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.markers import Max, Min, Positive, PositiveInt, Weight
 
-FEATURES = ("orb", "akaze", "sift", "none")
+Features = Literal["orb", "akaze", "sift", "none"]
+Estimator = Literal["ransac", "magsac"]
+FEATURES = typing.get_args(Features)
 #: the robust homography estimators of ``cv2.findHomography``: RANSAC (today's) or USAC's MAGSAC++
-ESTIMATORS = {"ransac": cv2.RANSAC, "magsac": cv2.USAC_MAGSAC}
+ESTIMATORS = dict(zip(typing.get_args(Estimator), (cv2.RANSAC, cv2.USAC_MAGSAC), strict=True))
 
 
 class Keypoints(NamedTuple):
@@ -72,21 +76,21 @@ def plausible(homography: np.ndarray, width: int, height: int, max_area_ratio: f
 class HomographyRegistration:
     """Feature + RANSAC homography with an ECC fallback; ``features="none"`` goes to ECC directly."""
 
-    features: str = "orb"
-    max_features: int = 2000
-    ratio: float = 0.8
-    ransac_px: float = 3.0
-    min_inliers: int = 15
+    features: Features = "orb"
+    max_features: PositiveInt = 2000
+    ratio: Annotated[float, Min(0, open=True), Max(1)] = 0.8  # Lowe's ratio test
+    ransac_px: Positive = 3.0
+    min_inliers: PositiveInt = 15
     ecc: bool = True
-    ecc_iterations: int = 50
-    ecc_eps: float = 1e-4
-    ecc_min_correlation: float = 0.5
-    max_area_ratio: float = 2.0
+    ecc_iterations: PositiveInt = 50
+    ecc_eps: Positive = 1e-4
+    ecc_min_correlation: Annotated[float, Min(-1), Max(1)] = 0.5
+    max_area_ratio: Annotated[float, Min(1)] = 2.0
     refine: bool = True
-    max_refine_px: float = 8.0
-    ecc_scale: float = 0.5
-    estimator: str = "ransac"
-    max_iters: int = 2000
+    max_refine_px: Weight = 8.0
+    ecc_scale: Annotated[float, Min(0, open=True), Max(1)] = 0.5
+    estimator: Estimator = "ransac"
+    max_iters: PositiveInt = 2000
 
     def __post_init__(self) -> None:
         if self.features not in FEATURES:

@@ -23,9 +23,11 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
 from lcdicd_zoo.detector import Query
 from lcdicd_zoo.features.base import FeatureExtractor
+from lcdicd_zoo.markers import Batch, Count, Weight
 from lcdicd_zoo.models.lcdicd.map_index import encode_batch, encode_ragged, prepare_map_index
 from lcdicd_zoo.proposals.base import proposal_boxes, reads_image
 from lcdicd_zoo.retrieval.database import FeatureDatabase, lcd_search
+from lcdicd_zoo.retrieval.nbnn import Distance, OprWeighting
 
 
 class ReferenceRetrieval:
@@ -39,14 +41,14 @@ class ReferenceRetrieval:
         self,
         proposal: Any,
         feature: FeatureExtractor,
-        n_hypotheses: int = 10,
-        top: int = 1,
-        w_full: float = 1.0,
-        w_opr: float = 1.0 / 20,
+        n_hypotheses: Count = 10,
+        top: Count = 1,
+        w_full: Weight = 1.0,
+        w_opr: Weight = 1.0 / 20,
         squared: bool = False,
-        opr_weighting: str = "paper_total",
-        distance: str = "exact",
-        batch_images: int = 16,
+        opr_weighting: OprWeighting = "paper_total",
+        distance: Distance = "exact",
+        batch_images: Batch = 16,
         cache_features: bool = True,
         progress: bool = True,
     ) -> None:

@@ -11,6 +11,7 @@ from lcdicd_zoo.data.boxes import box_mask
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.masks import segmentation_mask
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
+from lcdicd_zoo.markers import Seed
 
 
 class RandomDetector(ChangeDetector):
@@ -18,7 +19,7 @@ class RandomDetector(ChangeDetector):
 
     swaps = True  # a map of any image, seeded by its id
 
-    def __init__(self, seed: int = 0) -> None:
+    def __init__(self, seed: Seed = 0) -> None:
         self.seed = seed
 
     def predict(self, query: Query) -> Prediction:

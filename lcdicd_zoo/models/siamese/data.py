@@ -25,6 +25,7 @@ from torch.utils.data import Dataset
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
+from lcdicd_zoo.markers import Unit, Weight
 from lcdicd_zoo.models.siamese.torch_model import resize
 
 
@@ -36,11 +37,11 @@ class PairAugment:
     ``warp`` of the image's side; border pixels replicated), which a retrieved, unregistered reference
     needs: the mask stays in the query's pixels."""
 
-    brightness: float = 0.2
-    contrast: float = 0.2
-    saturation: float = 0.2
-    flip: float = 0.5
-    warp: float = 0.04
+    brightness: Unit = 0.2
+    contrast: Unit = 0.2
+    saturation: Unit = 0.2
+    flip: Unit = 0.5
+    warp: Weight = 0.04
 
 
 def _gain(half: float) -> float:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import lightning as L
 import torch
 
+from lcdicd_zoo.markers import Optimizer, Scheduler
 from lcdicd_zoo.models.siamese.loss import ChangeLoss
 from lcdicd_zoo.training.optim import lightning_optimizers
 
@@ -21,8 +21,8 @@ class SiameseModule(L.LightningModule):
         self,
         net: torch.nn.Module,
         loss: ChangeLoss,
-        optimizer: Callable[..., torch.optim.Optimizer],
-        scheduler: Callable[..., torch.optim.lr_scheduler.LRScheduler] | None = None,
+        optimizer: Optimizer,  # a _partial_ torch optimiser
+        scheduler: Scheduler = None,  # null or a _partial_ torch LR scheduler
     ) -> None:
         super().__init__()
         self.save_hyperparameters(logger=False, ignore=["net", "loss"])

@@ -12,9 +12,13 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from lcdicd_zoo.markers import Positive, Weight
+
 
 class ChangeLoss(nn.Module):
-    def __init__(self, bce: float = 1.0, dice: float = 1.0, gamma: float = 0.0, eps: float = 1.0) -> None:
+    def __init__(
+        self, bce: Weight = 1.0, dice: Weight = 1.0, gamma: Weight = 0.0, eps: Positive = 1.0
+    ) -> None:
         super().__init__()
         if bce < 0 or dice < 0 or bce + dice <= 0 or gamma < 0 or eps <= 0:
             raise ValueError(

@@ -19,16 +19,20 @@ encoder (the weights are tied: a siamese network).
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Annotated, Literal
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
 from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.markers import ChannelList, Channels, Fraction, Len, Min
 
-FUSIONS = ("diff", "conc")
+Fusion = Literal["diff", "conc"]
+FUSIONS = typing.get_args(Fusion)
 #: ImageNet statistics: what a torchvision backbone's weights expect
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
@@ -62,10 +66,10 @@ class FCSiam(nn.Module):
 
     def __init__(
         self,
-        fusion: str = "diff",
-        channels: Sequence[int] = (16, 32, 64, 128),
-        depths: Sequence[int] = (2, 2, 3, 3),
-        dropout: float = 0.2,
+        fusion: Fusion = "diff",
+        channels: ChannelList = (16, 32, 64, 128),
+        depths: Annotated[Sequence[Annotated[int, Min(2)]], Len(1)] = (2, 2, 3, 3),  # convs per stage
+        dropout: Fraction = 0.2,
     ) -> None:
         super().__init__()
         if fusion not in FUSIONS:
@@ -160,7 +164,11 @@ class SiameseResNet(nn.Module):
     """
 
     def __init__(
-        self, fusion: str = "diff", stage: int = 3, decoder_channels: int = 64, weights: str = "random"
+        self,
+        fusion: Fusion = "diff",
+        stage: Literal[1, 2, 3, 4] = 3,  # cut after layer<stage>
+        decoder_channels: Channels = 64,
+        weights: str = "random",
     ) -> None:
         super().__init__()
         if fusion not in FUSIONS:

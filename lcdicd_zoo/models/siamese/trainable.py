@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import cv2
 import lightning as L
@@ -23,6 +23,7 @@ from lcdicd_zoo.errors import UserError
 from lcdicd_zoo.export import ExportSamples, OnnxGraph
 from lcdicd_zoo.features.base import file_digest
 from lcdicd_zoo.features.torchvision_backbone import read_state_dict
+from lcdicd_zoo.markers import MAX_SIDE, Batch, Checkpoint, Epochs, Fraction, Len, Limit, Min, NonNegativeInt
 from lcdicd_zoo.models.siamese.data import ChangePairs, PairAugment, pair_weights
 from lcdicd_zoo.models.siamese.lightning_model import SiameseModule
 from lcdicd_zoo.models.siamese.torch_model import PairGraph, change_probability, weights_path
@@ -58,14 +59,14 @@ class SiameseTrainable:
     def __init__(
         self,
         name: str,
-        module: DictConfig,
-        input_size: Sequence[int],
-        max_epochs: int,
-        batch_size: int,
-        augment: Mapping[str, float] | None = None,
-        no_change_share: float = 0.25,
-        num_workers: int = 0,
-        checkpoint: str | None = None,
+        module: DictConfig,  # a SiameseModule config
+        input_size: Annotated[Sequence[Annotated[int, Min(16), Limit(MAX_SIDE)]], Len(2, 2)],
+        max_epochs: Epochs,
+        batch_size: Batch,
+        augment: PairAugment | None = None,  # its keys, as a config node
+        no_change_share: Fraction = 0.25,
+        num_workers: NonNegativeInt = 0,
+        checkpoint: Checkpoint = None,
     ) -> None:
         self.name, self.module = name, module
         self.input_size = (int(input_size[0]), int(input_size[1]))

@@ -7,12 +7,14 @@ from torch import Tensor
 
 from lcdicd_zoo.retrieval.database import icd_ranks, lcd_search
 from lcdicd_zoo.retrieval.index.base import Found, MapIndex, NBNNWeights
+from lcdicd_zoo.retrieval.nbnn import Distance
+from lcdicd_zoo.retrieval.ranks import RankMethod
 
 
 class DenseIndex(MapIndex):
     """The reference backend: the exact numbers every other backend is measured against."""
 
-    def __init__(self, distance: str = "exact", rank_method: str = "count") -> None:
+    def __init__(self, distance: Distance = "exact", rank_method: RankMethod = "count") -> None:
         super().__init__()
         self.distance, self.rank_method = distance, rank_method
 

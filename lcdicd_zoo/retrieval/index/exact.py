@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
+from lcdicd_zoo.markers import Count
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.retrieval.index.base import Found, MapIndex, NBNNWeights
 from lcdicd_zoo.retrieval.nbnn import nbnn_from_nearest, nbnn_scores, top_hypotheses
@@ -54,7 +55,7 @@ class _State:
 class ExactIndex(MapIndex):
     """Exact search at GEMM speed; ``chunk_entries`` part features per GEMM bound its temporaries."""
 
-    def __init__(self, chunk_entries: int = 262144) -> None:
+    def __init__(self, chunk_entries: Count = 262144) -> None:
         super().__init__()
         if chunk_entries < 1:
             raise ValueError(f"chunk_entries must be >= 1, got {chunk_entries}")

@@ -16,18 +16,21 @@ query's database with an ``IDSelectorBitmap``):
 
 from __future__ import annotations
 
+import typing
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import torch
 from torch import Tensor
 
+from lcdicd_zoo.markers import Count, NonNegativeInt, PositiveInt
 from lcdicd_zoo.retrieval.database import FeatureDatabase
 from lcdicd_zoo.retrieval.index.base import Found, MapIndex, NBNNWeights, allowed_rows
 from lcdicd_zoo.retrieval.nbnn import nbnn_scores, top_hypotheses
 
-KINDS = ("flat", "ivf", "ivfpq", "hnsw")
+Kind = Literal["flat", "ivf", "ivfpq", "hnsw"]
+KINDS = typing.get_args(Kind)
 
 
 def _faiss() -> Any:
@@ -49,16 +52,16 @@ class FaissIndex(MapIndex):
 
     def __init__(
         self,
-        kind: str = "flat",
-        depth: int = 100,
-        nlist: int = 1024,
-        nprobe: int = 16,
-        pq_m: int = 32,
-        pq_bits: int = 8,
-        hnsw_m: int = 32,
-        ef_construction: int = 80,
-        ef_search: int = 128,
-        threads: int = 0,
+        kind: Kind = "flat",
+        depth: Count = 100,  # entries listed per query part
+        nlist: Count = 1024,
+        nprobe: Count = 16,
+        pq_m: PositiveInt = 32,
+        pq_bits: PositiveInt = 8,
+        hnsw_m: PositiveInt = 32,
+        ef_construction: PositiveInt = 80,
+        ef_search: PositiveInt = 128,
+        threads: NonNegativeInt = 0,
     ) -> None:
         super().__init__()
         if kind not in KINDS:
