@@ -1,15 +1,14 @@
-"""Components built before any work: a constructor's refusal as one line naming the key.
+"""Third-party components built up front: a constructor's refusal as one line naming the key.
 
-A ``_target_`` node whose class has no schema of its own (a converter, an index, an optimiser, a
-scheduler, a loss, a user's own component) is checked here in two steps:
+A shipped component's settings are read from its constructor (``schema/components.py``). What a
+constructor of another package takes is checked here, where a component's annotation asks for it
+with a ``lcdicd_zoo.markers.Check`` marker (an optimiser, a scheduler, a metric-learning loss or miner):
 
 - :func:`check_keys`: its ``_target_`` imports and every key is a parameter of the callable (unless it
-  takes ``**kwargs``): ``converter.foo: unknown key; PairsConverter takes mask_rule, category`` (a
-  user's own class that does not import here passes unchecked);
-- :func:`check_built` (cheap components without side effects only: converters, indexes, optimisers
-  and schedulers on a one-parameter dummy, metric-learning losses and miners): it is built, and what
-  its constructor raises becomes one :class:`ConfigError`; a constructor's own :class:`UserError`
-  keeps its message (it names its key already).
+  takes ``**kwargs``): ``generic_ae.module.optimizer.foo: unknown key; Adam takes params, lr, ...``;
+- :func:`check_built`: it is built (optimisers and schedulers on a one-parameter dummy), and what its
+  constructor raises becomes one :class:`ConfigError`; a constructor's own :class:`UserError` keeps its
+  message (it names its key already).
 
 Run time keeps a fallback for what is built later (``cli``: Hydra's ``InstantiationException`` as
 one line naming the node's ``full_key``).
