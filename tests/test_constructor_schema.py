@@ -162,7 +162,7 @@ def test_ranges_and_choices_are_read_from_the_constructor() -> None:
 def test_cross_setting_rules_are_the_components_own() -> None:
     """Hand-worked: HOG at 16 x 16 px with 8 px cells holds 2 x 2 cells, fewer than a 3 x 3 block;
     dense proposals with 2 sizes and 3 strides; a bag of 300 words from 200 descriptors; an autoencoder
-    of 4 stride-2 stages (factor 16) on 100 x 100 px (100 % 16 = 4)."""
+    of 4 stride-2 stages (factor 16) on 100 x 100 px (100 % 16 = 4); FC-Siam's two stages with one depth."""
     hog = {"_target_": "lcdicd_zoo.features.hog.HOGFeature", "size": [16, 16], "cell": 8, "block": 3}
     assert _refusal(hog, "feature") == (
         "feature.size: [16, 16] holds [2, 2] cells of 8 px, fewer than one block of 3 x 3 cells"
@@ -177,6 +177,8 @@ def test_cross_setting_rules_are_the_components_own() -> None:
     bow = compose("eval", ["feature=bow"]).bow_vocab
     bow = {**OmegaConf.to_container(bow, resolve=True), "words": 300, "max_descriptors": 200}
     assert _refusal(bow, "bow_vocab") == "bow_vocab.max_descriptors: 200 is fewer than words=300"
+    siam = {"_target_": "lcdicd_zoo.models.siamese.torch_model.FCSiam", "channels": [8, 16], "depths": [2]}
+    assert _refusal(siam, "net") == "net.depths: one per stage of channels, got 1 depths for 2 stages"
     net = {"_target_": "lcdicd_zoo.models.generic_ae.torch_model.ConvAutoencoder", "input_size": [100, 100]}
     assert _refusal(net, "net") == (  # the defaults fill in channels: (128, 64, 32, 16), four stages
         "net.input_size: [100, 100] must be divisible by 2**len(channels) = 16 (4 stride-2 stages)"

@@ -20,15 +20,15 @@ encoder (the weights are tied: a siamese network).
 from __future__ import annotations
 
 import typing
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from lcdicd_zoo.errors import UserError
+from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.markers import ChannelList, Channels, Fraction, Len, Min
 
 Fusion = Literal["diff", "conc"]
@@ -63,6 +63,15 @@ def _conv_block(cin: int, cout: int, dropout: float, last: bool = False) -> list
 
 class FCSiam(nn.Module):
     """FC-Siam-diff (``fusion="diff"``) or FC-Siam-conc (``fusion="conc"``)."""
+
+    @staticmethod
+    def check_settings(settings: Mapping[str, Any], key: str) -> None:
+        """Preflight: one depth per stage."""
+        if len(settings["channels"]) != len(settings["depths"]):
+            raise ConfigError(
+                f"{key}.depths: one per stage of channels, got {len(settings['depths'])} depths for "
+                f"{len(settings['channels'])} stages"
+            )
 
     def __init__(
         self,
