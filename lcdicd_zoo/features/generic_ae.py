@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Annotated, Any
 
 import torch
 import torch.nn.functional as F
 
 from lcdicd_zoo.context import LearnedWeights
 from lcdicd_zoo.features.learned import LearnedNetworkFeature
+from lcdicd_zoo.markers import Len, PositiveInt
 
 
 class GenericAEFeature(LearnedNetworkFeature):
@@ -24,7 +25,10 @@ class GenericAEFeature(LearnedNetworkFeature):
     dim_attr = "feature_dim"  # ConvAutoencoder's name for its bottleneck length
 
     def __init__(
-        self, model: LearnedWeights, normalize: bool = True, map_layers: Sequence[int] = (2,)
+        self,
+        model: LearnedWeights,
+        normalize: bool = True,
+        map_layers: Annotated[Sequence[PositiveInt], Len(1)] = (2,),  # encoder stages of feature_map
     ) -> None:
         super().__init__(model)
         self.input_size, self.dim = model.input_size, model.feature_dim
