@@ -111,16 +111,3 @@ Scheduler = Annotated[Callable[..., Any] | None, Check("scheduler")]
 Built = Annotated[Any, Check("built")]
 #: a node the component builds itself (``_recursive_: false``): its keys are checked by their own ``_target_``
 Node = Mapping[str, Any]
-
-
-def stride2_rule(settings: Mapping[str, Any], key: str) -> str | None:
-    """A network of stride-2 stages (one per ``channels`` entry) needs ``input_size`` divisible by
-    ``2**len(channels)``: the one-line refusal naming ``<key>.input_size``, or None."""
-    factor = 2 ** len(settings["channels"])
-    h, w = (int(s) for s in settings["input_size"])
-    if h % factor or w % factor:
-        return (
-            f"{key}.input_size: {[h, w]} must be divisible by 2**len(channels) = {factor} "
-            f"({len(settings['channels'])} stride-2 stages)"
-        )
-    return None

@@ -9,15 +9,15 @@ convolutions back to the input channels, then a sigmoid. The bottleneck (``chann
 from __future__ import annotations
 
 import typing
-from collections.abc import Mapping, Sequence
-from typing import Any, Literal, NamedTuple
+from collections.abc import Sequence
+from typing import Literal, NamedTuple
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.markers import ChannelList, OddInt, PositiveInt, Size, stride2_rule
+from lcdicd_zoo.markers import ChannelList, OddInt, PositiveInt, Size
+from lcdicd_zoo.models.stages import StrideTwoStages
 
 Norm = Literal["batch", "instance", "group", "none"]
 NORMS = typing.get_args(Norm)
@@ -40,14 +40,7 @@ def _norm(kind: str, channels: int) -> nn.Module:
     raise ValueError(f"unknown normalisation {kind!r}; expected one of {NORMS}")
 
 
-class ConvAutoencoder(nn.Module):
-    @staticmethod
-    def check_settings(settings: Mapping[str, Any], key: str) -> None:
-        """Preflight: every stage halves the input exactly."""
-        reason = stride2_rule(settings, key)
-        if reason:
-            raise ConfigError(reason)
-
+class ConvAutoencoder(StrideTwoStages, nn.Module):
     def __init__(
         self,
         in_channels: PositiveInt = 3,

@@ -11,15 +11,14 @@ shifts); a linear projection to ``dim``; L2 normalisation. Input: ``(B, 3, h, w)
 from __future__ import annotations
 
 import typing
-from collections.abc import Mapping
-from typing import Any, Literal
+from typing import Literal
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.markers import ChannelList, Dim, Positive, Size, stride2_rule
+from lcdicd_zoo.markers import ChannelList, Dim, Positive, Size
+from lcdicd_zoo.models.stages import StrideTwoStages
 
 Pool = Literal["gem", "flatten"]
 POOLS = typing.get_args(Pool)
@@ -37,14 +36,7 @@ class GeM(nn.Module):
         return x.clamp(min=self.eps).pow(self.p).mean(dim=(2, 3)).pow(1.0 / self.p)
 
 
-class PlaceNet(nn.Module):
-    @staticmethod
-    def check_settings(settings: Mapping[str, Any], key: str) -> None:
-        """Preflight: every stage halves the input exactly."""
-        reason = stride2_rule(settings, key)
-        if reason:
-            raise ConfigError(reason)
-
+class PlaceNet(StrideTwoStages, nn.Module):
     def __init__(
         self,
         channels: ChannelList = (16, 32, 64, 128),

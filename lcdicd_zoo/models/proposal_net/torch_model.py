@@ -9,15 +9,15 @@ resized to ``input_size`` by the caller; :func:`decode` turns the heads into box
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import Annotated, Any, NamedTuple
+from collections.abc import Sequence
+from typing import Annotated, NamedTuple
 
 import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from lcdicd_zoo.errors import ConfigError
-from lcdicd_zoo.markers import Channels, Len, Size, stride2_rule
+from lcdicd_zoo.markers import Channels, Len, Size
+from lcdicd_zoo.models.stages import StrideTwoStages
 
 OUTPUT_STRIDE = 4  # the heads' map is the input at 1/4 (two encoder stages up from the deepest)
 
@@ -34,16 +34,9 @@ def _conv(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
     )
 
 
-class ObjectnessNet(nn.Module):
+class ObjectnessNet(StrideTwoStages, nn.Module):
     """CenterNet with one class on a small CNN; ``input_size`` (H, W) must be divisible by
     ``2 ** len(channels)``."""
-
-    @staticmethod
-    def check_settings(settings: Mapping[str, Any], key: str) -> None:
-        """Preflight: every stage halves the input exactly."""
-        reason = stride2_rule(settings, key)
-        if reason:
-            raise ConfigError(reason)
 
     def __init__(
         self,
