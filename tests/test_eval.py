@@ -192,3 +192,28 @@ def test_eval_threads_sets_torch_and_opencv_threads() -> None:
         torch.set_num_threads(torch_before)
         cv2.setNumThreads(cv_before)
     assert compose("eval", ["eval.threads=1"]).eval.threads == 1 and compose("eval").eval.threads == 0
+
+
+def test_learned_parts_are_read_from_the_composed_config() -> None:
+    """The parts ``train_data=`` trains elsewhere are the trainable models conf/eval.yaml composes
+    (``model@<name>``), in its order: every one but the AE baseline, which learns the evaluated map;
+    a new ``model@`` line is found with no list to edit, and a node that only looks like one is not."""
+    from omegaconf import open_dict
+
+    from lcdicd_zoo.commands.eval import learned_parts
+
+    cfg = compose_eval([])
+    expected = [
+        "generic_ae",
+        "bow_vocab",
+        "proposal_net",
+        "place_net",
+        "fc_siam_diff",
+        "fc_siam_conc",
+        "siam_resnet",
+    ]
+    assert learned_parts(cfg) == expected
+    with open_dict(cfg):
+        cfg.my_ae = dict(cfg.generic_ae, name="my_ae")  # a user's own model@my_ae
+        cfg.not_a_model = {"_target_": "lcdicd_zoo.features.hog.HOGFeature", "name": "not_a_model"}
+    assert learned_parts(cfg) == [*expected, "my_ae"]

@@ -16,7 +16,7 @@ from typing import Any
 
 import torch
 from hydra.errors import InstantiationException
-from hydra.utils import instantiate
+from hydra.utils import get_class, instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from lcdicd_zoo.commands.preflight import one_line
@@ -136,16 +136,20 @@ def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name
     return context
 
 
-#: the learned parts a method can use (``<name>.*`` configs); ae_baseline learns the map itself
-LEARNED = (
-    "generic_ae",
-    "bow_vocab",
-    "proposal_net",
-    "place_net",
-    "fc_siam_diff",
-    "fc_siam_conc",
-    "siam_resnet",
-)
+def learned_parts(cfg: DictConfig) -> list[str]:
+    """The trainable models composed into the config (``model@<name>: <name>`` in conf/eval.yaml), in
+    config order: a top-level node whose ``name`` is its key and whose ``_target_`` trains (``fit`` and
+    ``key``, :class:`~lcdicd_zoo.context.Trainable`); a model that learns the evaluated map itself
+    (``learns_the_map``, the AE baseline) is not a part another benchmark can train."""
+    names = []
+    for name, node in cfg.items_ex(resolve=False):  # unresolved: output_dir needs a Hydra run
+        if not isinstance(node, DictConfig) or node.get("name") != name or "_target_" not in node:
+            continue
+        cls = get_class(str(node._target_))
+        if callable(getattr(cls, "fit", None)) and callable(getattr(cls, "key", None)):
+            if not getattr(cls, "learns_the_map", False):
+                names.append(str(name))
+    return names
 
 
 def _uses(node: Any, model: Mapping[str, Any]) -> list[dict]:
@@ -178,7 +182,7 @@ def cross_domain(cfg: DictConfig, settings: EvalSettings, out_dir: Path) -> dict
     source = load_benchmark(folder, check_images=False)
     methods = {n: OmegaConf.to_container(cfg.method[n], resolve=True) for n in method_names(cfg)}
     parts: dict[str, str] = {}
-    for name in LEARNED:
+    for name in learned_parts(cfg):
         model = OmegaConf.to_container(cfg[name], resolve=True) if name in cfg else None
         uses = [d for node in methods.values() for d in _uses(node, model)] if model else []
         if not uses:

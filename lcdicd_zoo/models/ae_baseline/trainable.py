@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 import typing
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import lightning as L
 import numpy as np
@@ -100,6 +100,10 @@ class AEBaselineTrainable:
     ``inner_progress`` and ``checkpoint``, plus the generic AE's own key when it describes the images or
     is the start, and the shared AE's key with ``init=shared``.
     """
+
+    #: it learns the evaluated map's own references, so ``eval train_data=`` (a part trained on another
+    #: benchmark) does not apply to it
+    learns_the_map: ClassVar[bool] = True
 
     def __init__(
         self,
