@@ -46,18 +46,31 @@ def test_every_conf_target_resolves() -> None:
         assert hasattr(importlib.import_module(module), name), target
 
 
-def test_the_leaderboards_learned_parts_name_real_classes() -> None:
-    """``leaderboard.LEARNED_RETRIEVAL`` is keyed by class path: a move that missed it would switch the
-    check off silently, so each key must import and name a class of that role."""
-    import importlib
+def test_the_leaderboards_learned_retrieval_parts_are_found_from_their_models() -> None:
+    """A retrieval part that learns from the benchmark is recognised by its nested model's
+    ``learns_from`` (no registry of class paths): place_net and proposal_net under ``model``, the
+    bow vocabulary under ``vocabulary``; the training-free thumbnail has none (the refusal of a
+    benchmark that lacks the data: tests/test_error_contract.py's leaderboard retrieval case)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
 
-    from lcdicd_zoo.commands.leaderboard import LEARNED_RETRIEVAL
+    from lcdicd_zoo.commands.leaderboard import _learned_models, retrieval_gaps
+    from lcdicd_zoo.configs import config_dir
 
-    assert len(LEARNED_RETRIEVAL) == 3
-    for target in LEARNED_RETRIEVAL:
-        module, _, name = target.rpartition(".")
-        assert module.startswith(("lcdicd_zoo.features.", "lcdicd_zoo.proposals.")), target
-        assert hasattr(importlib.import_module(module), name), target
+    found = {}
+    with initialize_config_dir(config_dir=str(config_dir()), version_base=None):
+        for over in ("feature=place_net", "feature=bow", "proposal=detector", "feature=thumbnail"):
+            cfg = compose("eval", [over])
+            part = over.split("=")[0]
+            node = OmegaConf.to_container(cfg[part], resolve=True)
+            found[over] = [cls.__name__ for _, cls in _learned_models(node)]
+            assert retrieval_gaps({"retrieval": {part: node}}, None) == (None if found[over] else [])
+    assert found == {
+        "feature=place_net": ["PlaceNetTrainable"],
+        "feature=bow": ["BowVocabTrainable"],
+        "proposal=detector": ["ProposalNetTrainable"],
+        "feature=thumbnail": [],
+    }
 
 
 def test_config_key_is_the_sha256_of_canonical_json() -> None:

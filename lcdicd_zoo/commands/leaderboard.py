@@ -19,6 +19,7 @@ from typing import Any
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.utils import get_class, instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from lcdicd_zoo.commands.eval import build as build_eval
@@ -31,7 +32,6 @@ from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.source import load_from_config
 from lcdicd_zoo.errors import ConfigError, UserError
 from lcdicd_zoo.evaluation.reports.run_metrics import write_metrics
-from lcdicd_zoo.models.place_net.crops import place_groups
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.tables import Table
 from lcdicd_zoo.zoo import Card, load_cards, update_card
@@ -111,31 +111,22 @@ def add_refused_rows(
     return table
 
 
-#: retrieval components that learn from the benchmark when no weights are given: the
-#: ``<model>.checkpoint`` key that gives them, what they learn from, and whether a benchmark has it
-LEARNED_RETRIEVAL = {
-    "lcdicd_zoo.features.place_net.PlaceNetFeature": (
-        "model",
-        "train images of a place seen twice, or train pairs",
-        lambda bench: _gives_places(bench),
-    ),
-    "lcdicd_zoo.features.bow.BowFeature": (
-        "vocabulary",
-        "train images",
-        lambda bench: bool(bench.by_role("train")),
-    ),
-    "lcdicd_zoo.proposals.detector.DetectorProposals": (
-        "model",
-        "train object boxes or train pairs",
-        lambda bench: bool(bench.train_pairs) or any(a.change is None for a in bench.annotations),
-    ),
-}
+def _learned_models(comp: dict[str, Any]) -> list[tuple[dict[str, Any], type]]:
+    """The trainable models nested in a retrieval part's config: a child node whose ``_target_``
+    class says what it ``learns_from`` (place_net, the bow vocabulary, proposal_net)."""
+    found = []
+    for value in comp.values():
+        if isinstance(value, dict) and "_target_" in value:
+            cls = get_class(str(value["_target_"]))
+            if getattr(cls, "learns_from", None):
+                found.append((value, cls))
+    return found
 
 
-def _gives_places(bench: Benchmark) -> bool:
-    """Whether place_net can learn from ``bench`` (its own check: repeated train places or train pairs)."""
+def _has_data(model: dict[str, Any], bench: Benchmark) -> bool:
+    """Whether ``bench`` holds what ``model`` learns from (its own ``check_data``)."""
     try:
-        place_groups(bench)
+        instantiate(model).check_data(bench)
     except UserError:
         return False
     return True
@@ -149,16 +140,13 @@ def retrieval_gaps(node: dict[str, Any], bench: Benchmark | None) -> list[str] |
     retrieval = node.get("retrieval") or {}
     for part in ("feature", "proposal"):
         comp = retrieval.get(part) or {}
-        need = LEARNED_RETRIEVAL.get(str(comp.get("_target_")))
-        if need is None:
-            continue
-        key, what, has = need
-        given = (comp.get(key) or {}).get("checkpoint") if isinstance(comp.get(key), dict) else None
-        given = given or comp.get("weights")  # a detector proposal's own weights file
-        if not given and bench is None:
-            return None
-        if not given and not has(bench):
-            gaps.append(f"{part} {comp['_target_'].rsplit('.', 1)[-1]} learns from {what}, which it lacks")
+        for model, cls in _learned_models(comp):
+            given = model.get("checkpoint") or comp.get("weights")  # a detector proposal's own weights file
+            if not given and bench is None:
+                return None
+            if not given and not _has_data(model, bench):
+                name = comp["_target_"].rsplit(".", 1)[-1]
+                gaps.append(f"{part} {name} learns from {cls.learns_from}, which it lacks")
     return gaps
 
 

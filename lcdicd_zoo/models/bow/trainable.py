@@ -6,7 +6,7 @@ import logging
 from collections.abc import Mapping
 from dataclasses import asdict
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, ClassVar
 
 import torch
 
@@ -32,6 +32,9 @@ class BowVocabTrainable:
     the cache adds the benchmark's content hash, the seed and the Trainer settings (which do not
     change a vocabulary: a Trainer override gives another entry with the same words).
     """
+
+    #: what it learns from, in a leaderboard row that cannot run it (``check_data`` decides)
+    learns_from: ClassVar[str] = "train images"
 
     max_epochs = 1  # `train` checks the Trainer config with a model's epoch budget; a vocabulary has none
 
@@ -72,11 +75,15 @@ class BowVocabTrainable:
             "max_iter": self.max_iter,
         }
 
+    def check_data(self, bench: Benchmark) -> None:
+        """Train images to learn the words from, else a UserError (``train`` calls it first)."""
+        if not bench.by_role("train"):
+            raise UserError(f"{bench.root}: no train images to fit the bow vocabulary on")
+
     def describe_train(self, bench: Benchmark) -> tuple[torch.Tensor, torch.Tensor, int]:
         """Descriptors of every train image (whole, at ``size``), their image index and the image count."""
+        self.check_data(bench)
         records = sorted(bench.by_role("train"), key=lambda r: r.id)
-        if not records:
-            raise UserError(f"{bench.root}: no train images to fit the bow vocabulary on")
         descs, owners = [], []
         for i, rec in enumerate(records):
             image = to_tensor(bench.load_image(rec.id))[None]

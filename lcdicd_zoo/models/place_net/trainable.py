@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, ClassVar
 
 import lightning as L
 import torch
@@ -36,6 +36,9 @@ class PlaceNetTrainable(FeatureNetwork):
     the batch. The cache key is the module config, the proposal config, ``augment``, ``max_epochs``
     and ``batch_classes``; ``num_workers`` does not change the weights (seeded workers).
     """
+
+    #: what it learns from, in a leaderboard row that cannot run it (``check_data`` decides)
+    learns_from: ClassVar[str] = "train images of a place seen twice, or train pairs"
 
     network = PlaceNet
     graph_name = "place_net_feature"  # ``feature=place_net`` from a decoded image and its boxes

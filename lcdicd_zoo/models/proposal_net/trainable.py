@@ -6,7 +6,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import lightning as L
 import numpy as np
@@ -140,6 +140,9 @@ class ProposalNetTrainable(StateDictNetwork):
     ``module`` stays a config (``_recursive_: false``) so every fit builds a fresh, seeded network.
     The key is the module config, ``max_epochs``, ``batch_size``, ``val_fraction`` and ``flip``.
     """
+
+    #: what it learns from, in a leaderboard row that cannot run it (``check_data`` decides)
+    learns_from: ClassVar[str] = "train object boxes or train pairs"
 
     def __init__(
         self,
