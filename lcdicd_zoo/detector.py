@@ -1,4 +1,4 @@
-"""The one interface every change detector answers (docs/architecture.md, "The detector interface").
+"""The one interface every change detector answers (docs/architecture.md §5).
 
 A detector is prepared once on a benchmark's map, then asked per query for a likelihood-of-change
 (LoC) map of the query's native size (float, higher = more likely changed) and, where it retrieves,

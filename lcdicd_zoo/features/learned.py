@@ -1,9 +1,10 @@
 """What the learned extractors (``generic_ae``, ``place_net``, ``bow``) share: weights via the run context.
 
-Each holds its trainable (``model:`` in its YAML, typed :class:`~lcdicd_zoo.context.LearnedWeights`);
-``prepare`` asks the context for the trained folder (the given ``checkpoint``, the model cache, or a
-fit now unless ``eval.train_missing=false``), loads it, checks it against the config and records the
-weights file's hash, which ``fingerprint`` keys the map features on.
+Each holds its trainable (``model:`` in its YAML, ``vocabulary:`` for bow; typed
+:class:`~lcdicd_zoo.context.LearnedWeights`); ``prepare`` asks the context for the trained folder (the
+given ``checkpoint``, the model cache, or a fit now unless ``eval.train_missing=false``), loads it,
+checks it against the config and records the weights file's hash, which ``fingerprint`` keys the map
+features on.
 """
 
 from __future__ import annotations

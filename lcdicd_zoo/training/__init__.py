@@ -1,7 +1,7 @@
 """One way to train: a Lightning Trainer from the ``trainer`` group and one content-keyed model cache.
 
 :func:`~lcdicd_zoo.training.cached_fit.find_or_fit` is the only path from a model config to trained
-weights, used by ``train`` and by ``eval`` alike (docs/architecture.md, "Training").
+weights, used by ``train`` and by ``eval`` alike (docs/architecture.md §4).
 """
 
 from lcdicd_zoo.training.cached_fit import Trainable, cache_entry, find_or_fit, fit_and_publish

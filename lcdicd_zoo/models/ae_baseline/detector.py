@@ -24,7 +24,7 @@ SELECTIONS = typing.get_args(Selection)
 
 
 class AEBaselineDetector(ChangeDetector):
-    """Per-pixel reconstruction error of the AE of the query's cluster (docs/architecture.md, "AE baseline").
+    """Per-pixel reconstruction error of the AE of the query's cluster (docs/architecture.md §6.7).
 
     ``selection``: ``gt_reference`` (the GT reference's cluster: the paper's Table A setting; needs
     the gt_viewpoint setting), ``nearest_centroid`` (the query's own nearest cluster centre over every
