@@ -44,6 +44,7 @@ from lcdicd_zoo.evaluation.reports.tables import report_text, result_tables, wri
 from lcdicd_zoo.registration.pair_warps import GTPairWarps
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.schema.commands import unknown_method
+from lcdicd_zoo.schema.components import model_keys
 from lcdicd_zoo.training import run_context
 from lcdicd_zoo.training.trainer import trainer_kwargs
 
@@ -137,19 +138,13 @@ def prepare_context(cfg: DictConfig, settings: EvalSettings, out_dir: Path, name
 
 
 def learned_parts(cfg: DictConfig) -> list[str]:
-    """The trainable models composed into the config (``model@<name>: <name>`` in conf/eval.yaml), in
-    config order: a top-level node whose ``name`` is its key and whose ``_target_`` trains (``fit`` and
-    ``key``, :class:`~lcdicd_zoo.context.Trainable`); a model that learns the evaluated map itself
-    (``learns_the_map``, the AE baseline) is not a part another benchmark can train."""
-    names = []
-    for name, node in cfg.items_ex(resolve=False):  # unresolved: output_dir needs a Hydra run
-        if not isinstance(node, DictConfig) or node.get("name") != name or "_target_" not in node:
-            continue
-        cls = get_class(str(node._target_))
-        if callable(getattr(cls, "fit", None)) and callable(getattr(cls, "key", None)):
-            if not getattr(cls, "learns_the_map", False):
-                names.append(str(name))
-    return names
+    """The trainable models composed into the config (:func:`~lcdicd_zoo.schema.components.model_keys`,
+    the ``model@<name>`` lines of conf/eval.yaml), in config order, but a model that learns the
+    evaluated map itself (``learns_the_map``, the AE baseline): not a part another benchmark can train."""
+    node = {k: v for k, v in cfg.items_ex(resolve=False)}  # unresolved: output_dir needs a Hydra run
+    return [
+        k for k in model_keys(node) if not getattr(get_class(str(node[k]._target_)), "learns_the_map", False)
+    ]
 
 
 def _uses(node: Any, model: Mapping[str, Any]) -> list[dict]:

@@ -20,7 +20,7 @@ from lcdicd_zoo.markers import Count, Custom, Dim, Len, Limit, Max, Min, Positiv
 from lcdicd_zoo.retrieval.nbnn import Distance
 from lcdicd_zoo.retrieval.ranks import RankMethod
 from lcdicd_zoo.schema.common import Common, Trainer, check_data
-from lcdicd_zoo.schema.components import check_component, start
+from lcdicd_zoo.schema.components import check_component, model_keys, start
 from lcdicd_zoo.schema.paths import (
     BENCHMARK_SOURCE,
     DEVICE_AVAILABLE,
@@ -114,14 +114,6 @@ class EvalConfig(Common):
 
     data: Data
     trainer: Trainer
-    generic_ae: Component
-    ae_baseline: Component
-    bow_vocab: Component  # feature=bow's vocabulary (conf/model/bow_vocab.yaml)
-    proposal_net: Component  # proposal=detector's network (conf/model/proposal_net.yaml)
-    place_net: Component  # feature=place_net's network (conf/model/place_net.yaml)
-    fc_siam_diff: Component  # method=fc_siam_diff's network (conf/model/fc_siam_diff.yaml)
-    fc_siam_conc: Component  # method=fc_siam_conc's network (conf/model/fc_siam_conc.yaml)
-    siam_resnet: Component  # method=siam_resnet's network (conf/model/siam_resnet.yaml)
     proposal: Component
     feature: Component
     fusion: Component
@@ -317,10 +309,6 @@ class PredictConfig(Common):
     predict: PredictKeys
     eval: PredictEval
     trainer: Trainer
-    generic_ae: Component
-    ae_baseline: Component
-    bow_vocab: Component
-    proposal_net: Component
     proposal: Component
     feature: Component
     fusion: Component
@@ -329,11 +317,7 @@ class PredictConfig(Common):
     registration: Component
     index: Component
     method: Component
-    place_net: Component | None = None
     reference_parts: OptionalComponent = None
-    fc_siam_diff: Component | None = None  # method=fc_siam_diff's network (conf/model/fc_siam_diff.yaml)
-    fc_siam_conc: Component | None = None
-    siam_resnet: Component | None = None
     # a zoo card's experiment (+experiment=zoo_<card>) brings its data (unused: the map is map=) and
     # its methods (the first is run: cli.predict_overrides)
     data: Any = None
@@ -487,7 +471,10 @@ def validate(command: str, cfg: DictConfig | Mapping[str, Any], model: str | Non
         return
     node = plain(cfg) if isinstance(cfg, DictConfig) else dict(cfg)
     start(node)
-    check(schema, node, "")
+    models = [k for k in model_keys(node) if k not in schema.__dataclass_fields__]
+    for key in models:  # the composed models (model@<name>): each checked by its own target
+        check_component(node[key], key)
+    check(schema, {k: v for k, v in node.items() if k not in models}, "")
     if model is not None:
         if model not in node:
             raise ConfigError(

@@ -24,6 +24,7 @@ from typing import Annotated, Any
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.schema.construct import (
     HYDRA_KEYS,
+    _locate,
     check_object,
     check_optimizer,
     check_scheduler,
@@ -127,6 +128,24 @@ def settings_of(fn: Any) -> Settings | None:
     is_open = any(p.kind is p.VAR_KEYWORD for p in signature.parameters.values())
     rule = getattr(fn, "check_settings", None) if isinstance(fn, type) else None
     return Settings(getattr(fn, "__name__", str(fn)), params, is_open, rule)
+
+
+def model_keys(config: Mapping[str, Any]) -> list[str]:
+    """The trainable models composed into a command's config (``model@<name>: <name>`` in its YAML),
+    in config order: a top-level node whose ``name`` is its key and whose ``_target_`` trains (``fit``
+    and ``key``, :class:`~lcdicd_zoo.context.Trainable`). They need no field in the command's schema:
+    each is checked by its own target."""
+    keys = []
+    for key, node in config.items():
+        if not isinstance(node, Mapping) or node.get("name") != key or "_target_" not in node:
+            continue
+        try:
+            cls = _locate(str(node["_target_"]))
+        except Exception:  # noqa: BLE001 - not importable: not a model this check can recognise
+            continue
+        if callable(getattr(cls, "fit", None)) and callable(getattr(cls, "key", None)):
+            keys.append(str(key))
+    return keys
 
 
 def check_component(node: Any, key: str) -> None:
