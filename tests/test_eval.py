@@ -17,12 +17,16 @@ from lcdicd_zoo.data.format_v1 import load_benchmark
 from lcdicd_zoo.detector import ChangeDetector, Prediction, Query
 from lcdicd_zoo.errors import ConfigError
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
+from lcdicd_zoo.evaluation.metrics.field_metrics import FieldSettings
 from lcdicd_zoo.evaluation.protocol.engine import (
     EvalSettings,
     evaluate_method,
+    plan_queries,
     sample_query_candidates,
     select_queries,
 )
+from lcdicd_zoo.evaluation.protocol.sequential import sequential_plan
+from lcdicd_zoo.evaluation.protocol.temporal import TemporalSettings
 from lcdicd_zoo.models.sanity.detector import OracleDetector, RandomDetector
 
 
@@ -130,6 +134,37 @@ def test_max_queries_is_a_seeded_subset(small_benchmark: Path) -> None:
     assert select_queries(bench, None, 0) == [20, 21]
     picks = {tuple(select_queries(bench, 1, s)) for s in range(20)}
     assert picks == {(20,), (21,)}  # both possible, each a single sorted id
+
+
+def test_plan_queries_is_select_then_sample_or_the_sequential_replay(tiny_benchmark) -> None:
+    bench = tiny_benchmark
+    settings = EvalSettings(db_size=20, max_queries=5, seed=3)
+    queries = select_queries(bench, 5, 3)
+    plan = plan_queries(bench, settings)
+    assert plan.queries == queries and plan.map_ids is None and plan.skipped == []
+    sampled = sample_query_candidates(bench, queries, settings)
+    assert list(plan.candidates) == list(sampled)
+    assert all(torch.equal(plan.candidates[q], sampled[q]) for q in queries)
+    seq = plan_queries(bench, EvalSettings(db_size="all", max_queries=5, seed=3), "sequential")
+    ref = sequential_plan(bench, queries)
+    assert (seq.queries, seq.map_ids, seq.skipped) == (ref.queries, ref.map_ids, ref.skipped)
+    assert all(torch.equal(seq.candidates[q], ref.candidates[q]) for q in ref.queries)
+
+
+def test_settings_are_read_from_the_composed_config() -> None:
+    from lcdicd_zoo.commands.eval import settings_from
+
+    cfg = compose_eval(["eval.db_size=all", "eval.field.tau=0.3", "eval.temporal.top_fraction=0.1", "seed=7"])
+    assert settings_from(cfg) == EvalSettings(
+        db_size="all",
+        fractions=(5.0, 10.0, 15.0, 20.0),
+        thresholds=(0.5, 0.25),
+        recall_at=(1, 5, 10),
+        seed=7,
+        field_metrics=FieldSettings(tau=0.3),
+        temporal=TemporalSettings(top_fraction=0.1),
+    )
+    assert settings_from(compose_eval(["eval.db_size=50"])).db_size == 50
 
 
 def test_constant_scores_like_random_not_like_oracle(tiny_benchmark) -> None:

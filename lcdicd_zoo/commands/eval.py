@@ -26,21 +26,15 @@ from lcdicd_zoo.data.format_v1 import Benchmark, load_benchmark
 from lcdicd_zoo.data.source import LoadReport, load_from_config
 from lcdicd_zoo.detector import ChangeDetector
 from lcdicd_zoo.errors import ConfigError, UserError
-from lcdicd_zoo.evaluation.metrics.field_metrics import FieldSettings
-from lcdicd_zoo.evaluation.metrics.regions import uses_segmentation
 from lcdicd_zoo.evaluation.protocol.engine import (
+    PROTOCOLS,
     EvalSettings,
     MethodResult,
     Predictor,
     evaluate_method,
-    sample_query_candidates,
-    select_queries,
+    plan_queries,
 )
-from lcdicd_zoo.evaluation.protocol.sequential import sequential_plan
-from lcdicd_zoo.evaluation.protocol.temporal import TemporalSettings
-from lcdicd_zoo.evaluation.reports.figures import write_figures
-from lcdicd_zoo.evaluation.reports.run_metrics import build_metrics, write_metrics
-from lcdicd_zoo.evaluation.reports.tables import report_text, result_tables, write_per_object, write_tables
+from lcdicd_zoo.evaluation.reports.outputs import write_run
 from lcdicd_zoo.registration.pair_warps import GTPairWarps
 from lcdicd_zoo.schema import validate
 from lcdicd_zoo.schema.commands import unknown_method
@@ -70,27 +64,8 @@ class EvalPlan:
 
 
 def settings_from(cfg: DictConfig) -> EvalSettings:
-    e = cfg.eval
-    db_size = e.db_size if e.db_size == "all" else int(e.db_size)
-    return EvalSettings(
-        setting=e.setting,
-        db_size=db_size,
-        n_hypotheses=int(e.n_hypotheses),
-        cell_px=int(e.cell_px),
-        fractions=tuple(float(x) for x in e.fractions),
-        thresholds=tuple(float(t) for t in e.thresholds),
-        mode=e.mode,
-        recall_at=tuple(int(k) for k in e.recall_at),
-        max_queries=e.max_queries,
-        pixel_metrics=bool(e.pixel_metrics),
-        loc_memory_mb=float(e.loc_memory_mb),
-        seed=int(cfg.seed),
-        field_metrics=FieldSettings(**to_plain(e.field)) if "field" in e else FieldSettings(),
-        temporal=TemporalSettings(**to_plain(e.temporal)) if "temporal" in e else TemporalSettings(),
-    )
-
-
-PROTOCOLS = ("offline", "sequential")
+    """``eval.*`` (resolved) and the run's seed as the protocol's typed settings."""
+    return EvalSettings.from_config(to_plain(cfg.eval), seed=int(cfg.seed))
 
 
 def check_protocol(cfg: DictConfig) -> None:
@@ -242,16 +217,13 @@ def build(cfg: DictConfig) -> EvalPlan:
     t_eval = time.perf_counter()
     if not bench.changes_annotated:
         check_lcd_only(bench, detectors, settings)
-    queries = select_queries(bench, settings.max_queries, settings.seed)
-    map_ids = None
+    query_plan = plan_queries(bench, settings, cfg.eval.protocol)
+    queries, candidates, map_ids = query_plan.queries, query_plan.candidates, query_plan.map_ids
     if cfg.eval.protocol == "sequential":
-        seq = sequential_plan(bench, queries)
-        queries, candidates, map_ids = seq.queries, seq.candidates, seq.map_ids
         log.info(
-            "eval: sequential protocol, %d queries without an earlier GT session left out", len(seq.skipped)
+            "eval: sequential protocol, %d queries without an earlier GT session left out",
+            len(query_plan.skipped),
         )
-    else:
-        candidates = sample_query_candidates(bench, queries, settings)
     log.info(
         "eval: %d queries, %d objects, database N=%s, setting %s",
         len(queries),
@@ -338,53 +310,26 @@ def _group_choices() -> dict[str, str]:
 def write(
     cfg: DictConfig, plan: EvalPlan, results: list[MethodResult], refused: dict[str, str] | None = None
 ) -> dict[str, Any]:
-    """Tables, per-object CSV, figures, LoC maps (``eval.save_loc``) and ``metrics.json``; returns the
-    metrics. Releases the results' LoC maps. ``refused``: the methods that did not run and why
+    """Tables, per-object CSV, figures, LoC maps (``eval.save_loc``) and ``metrics.json``, each written by
+    the report module that owns it (:func:`~lcdicd_zoo.evaluation.reports.outputs.write_run`); returns
+    the metrics. Releases the results' LoC maps. ``refused``: the methods that did not run and why
     (:func:`evaluate`), kept in ``metrics.json`` under ``refused`` and printed."""
-    out_dir = plan.out_dir
-    tables = result_tables(results, masks=uses_segmentation(plan.bench, plan.queries))
-    if plan.train_data:  # cross-domain: every table says where the learned parts come from
-        for t in tables:
-            t.title += f"; learned parts trained on {plan.train_data['name']}"
-    has_table_b = results[0].topx is not None
-    write_tables(tables, out_dir, table_b_first=has_table_b)
-    write_per_object(plan.bench, results, out_dir / "per_object.csv")
-    figures = write_figures(plan.bench, results, plan.queries, int(cfg.eval.n_overlays), out_dir)
-    loc_files: dict[str, str] = {}
-    if cfg.eval.save_loc:
-        for r in results:
-            loc_files[r.name] = str(r.locs.save_npz(out_dir / "loc" / f"{r.name}.npz"))
-    for r in results:
-        r.locs.close()
-    files = {
-        "table_b": ["table_b.md", "table_b.csv"] if has_table_b else [],
-        "per_object": "per_object.csv",
-        "figures": [str(p.relative_to(out_dir)) for p in figures],
-        "loc": loc_files,
-    }
-    metrics = build_metrics(
+    return write_run(
+        plan.out_dir,
         bench=plan.bench,
         load_report=plan.load_report,
         queries=plan.queries,
         settings=plan.settings,
         results=results,
-        tables=tables,
-        files=files,
+        n_overlays=int(cfg.eval.n_overlays),
+        save_loc=bool(cfg.eval.save_loc),
         t_start=plan.t_start,
         t_eval=plan.t_eval,
         config=OmegaConf.to_container(cfg, resolve=True),
         choices=_group_choices(),
+        refused=refused,
+        train_data=plan.train_data,
     )
-    if refused:
-        metrics["refused"] = dict(refused)
-    if plan.train_data:
-        metrics["train_data"] = plan.train_data
-    write_metrics(metrics, out_dir / "metrics.json")
-    print(report_text(tables))
-    for name, why in (refused or {}).items():
-        print(f"{name}: {why}")
-    print(f"outputs: {out_dir}")
-    return metrics
 
 
 def predictor_of(cfg: DictConfig) -> Predictor | None:

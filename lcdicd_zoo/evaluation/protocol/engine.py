@@ -34,7 +34,8 @@ from lcdicd_zoo.evaluation.metrics.lcd_metrics import RECALL_KS, LCDResult, lcd_
 from lcdicd_zoo.evaluation.metrics.passes import score_maps
 from lcdicd_zoo.evaluation.metrics.pixel_metrics import PixelMetrics
 from lcdicd_zoo.evaluation.protocol.locstore import LocStore
-from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler
+from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler, QueryPlan
+from lcdicd_zoo.evaluation.protocol.sequential import sequential_plan
 from lcdicd_zoo.evaluation.protocol.temporal import (
     PairWarper,
     TemporalResult,
@@ -64,6 +65,28 @@ class EvalSettings:
     seed: int = 0
     field_metrics: FieldSettings = field(default_factory=FieldSettings)
     temporal: TemporalSettings = field(default_factory=TemporalSettings)
+
+    @classmethod
+    def from_config(cls, e: Mapping[str, Any], seed: int) -> EvalSettings:
+        """From ``eval.*`` as plain values (``cfg.eval`` resolved), with its ``field`` and ``temporal``
+        parts, and the run's ``seed``."""
+        db_size = e["db_size"] if e["db_size"] == "all" else int(e["db_size"])
+        return cls(
+            setting=e["setting"],
+            db_size=db_size,
+            n_hypotheses=int(e["n_hypotheses"]),
+            cell_px=int(e["cell_px"]),
+            fractions=tuple(float(x) for x in e["fractions"]),
+            thresholds=tuple(float(t) for t in e["thresholds"]),
+            mode=e["mode"],
+            recall_at=tuple(int(k) for k in e["recall_at"]),
+            max_queries=e["max_queries"],
+            pixel_metrics=bool(e["pixel_metrics"]),
+            loc_memory_mb=float(e["loc_memory_mb"]),
+            seed=int(seed),
+            field_metrics=FieldSettings(**e["field"]) if "field" in e else FieldSettings(),
+            temporal=TemporalSettings(**e["temporal"]) if "temporal" in e else TemporalSettings(),
+        )
 
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
@@ -115,6 +138,23 @@ def sample_query_candidates(
     """Each query's candidate map image ids (``Query.database_ids``) as a long tensor."""
     sampler = CandidateSampler(bench, n=settings.db_size, seed=settings.seed)
     return {q: torch.tensor(sampler(q), dtype=torch.long) for q in queries}
+
+
+#: ``eval.protocol``'s choices (:func:`plan_queries`)
+PROTOCOLS = ("offline", "sequential")
+
+
+def plan_queries(
+    bench: Benchmark, settings: EvalSettings, protocol: Literal["offline", "sequential"] = "offline"
+) -> QueryPlan:
+    """``eval.protocol``'s queries and candidates: the queries of :func:`select_queries`, then offline
+    each one's sampled candidates (:func:`sample_query_candidates`), or sequential the replay in time
+    order (:func:`~.sequential.sequential_plan`: candidates, the map before each query, the queries
+    left out)."""
+    queries = select_queries(bench, settings.max_queries, settings.seed)
+    if protocol == "sequential":
+        return sequential_plan(bench, queries)
+    return QueryPlan(queries, sample_query_candidates(bench, queries, settings))
 
 
 def _check_hypotheses(name: str, qid: int, ids: torch.Tensor | None, candidates: torch.Tensor) -> list[int]:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Iterable
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -28,9 +29,22 @@ import numpy as np
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
 
 if TYPE_CHECKING:
+    import torch
+
     from lcdicd_zoo.data.format_v1 import Benchmark
 
 DB_SIZE = 100
+
+
+@dataclass
+class QueryPlan:
+    """The queries in the order they are asked, each one's candidates (``Query.database_ids``) and, in
+    the sequential protocol, the map before each (``engine.plan_queries``)."""
+
+    queries: list[int]
+    candidates: dict[int, torch.Tensor]  # query id -> the map ids it may retrieve from (sorted)
+    map_ids: dict[int, list[int]] | None = None  # sequential: every map image id of the earlier sessions
+    skipped: list[int] = field(default_factory=list)  # sequential: GT reference not in an earlier session
 
 
 def _rng(seed: int, query_id: int) -> np.random.Generator:

@@ -12,13 +12,12 @@ images (:meth:`~lcdicd_zoo.detector.ChangeDetector.grow_map`).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import torch
 
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError
-from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler
+from lcdicd_zoo.evaluation.protocol.sampling import CandidateSampler, QueryPlan
 
 
 def session_order(bench: Benchmark) -> dict[str, int]:
@@ -29,17 +28,10 @@ def session_order(bench: Benchmark) -> dict[str, int]:
     return {s: i for i, s in enumerate(sorted(first, key=first.__getitem__))}
 
 
-@dataclass
-class SequentialPlan:
-    """Queries in time order, each one's candidates and the map it is asked against."""
-
-    queries: list[int]
-    candidates: dict[int, torch.Tensor]  # query id -> allowed map ids (sorted)
-    map_ids: dict[int, list[int]]  # query id -> every map image id of the earlier sessions (sorted)
-    skipped: list[int]  # queries whose GT reference is in the same or a later session
-
-
-def sequential_plan(bench: Benchmark, queries: Sequence[int]) -> SequentialPlan:
+def sequential_plan(bench: Benchmark, queries: Sequence[int]) -> QueryPlan:
+    """Queries in time order, each one's candidates and the map it is asked against (``map_ids``, every
+    map image id of the earlier sessions); ``skipped``: the queries whose GT reference is in the same
+    or a later session."""
     order = session_order(bench)
     sampler = CandidateSampler(bench, n="all")
     maps = sorted(bench.by_role("map"), key=lambda im: im.id)
@@ -60,4 +52,4 @@ def sequential_plan(bench: Benchmark, queries: Sequence[int]) -> SequentialPlan:
         raise ProtocolInputError(
             f"{bench.root}: eval.protocol=sequential: no query has its GT reference in an earlier session"
         )
-    return SequentialPlan(kept, candidates, map_ids, skipped)
+    return QueryPlan(kept, candidates, map_ids, skipped)
