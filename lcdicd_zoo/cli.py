@@ -55,7 +55,7 @@ COMMANDS: dict[str, Command] = {
             "train",
             "lcdicd_zoo.commands.train:run",
             "train",
-            "train a model (model=generic_ae | ae_baseline) on a benchmark and export it to the model cache",
+            "train a model (model=<name> of conf/model/) on a benchmark and export it to the model cache",
         ),
         Command(
             "eval",
@@ -92,7 +92,7 @@ COMMANDS: dict[str, Command] = {
             "export",
             "lcdicd_zoo.commands.export:run",
             "export",
-            "export a model (model=generic_ae | ae_baseline) or a feature as ONNX, checked against torch",
+            "export a model (model=<name>, of conf/model/) or a feature as ONNX, checked against torch",
         ),
         Command(
             "zoo",
