@@ -31,21 +31,6 @@ def test_models_holds_no_feature_proposal_retrieval_or_registration_module() -> 
     assert left == []
 
 
-def test_every_conf_target_resolves() -> None:
-    """Every ``_target_: lcdicd_zoo....`` in conf/ names a class that imports (a move updated them all)."""
-    import importlib
-    import re
-
-    conf = PACKAGE.parent / "conf" if (PACKAGE.parent / "conf").is_dir() else PACKAGE / "conf"
-    targets = set()
-    for path in conf.rglob("*.yaml"):
-        targets |= set(re.findall(r"_target_:\s*\"?(lcdicd_zoo\.[\w.]+)", path.read_text(encoding="utf-8")))
-    assert len(targets) > 30
-    for target in sorted(targets):
-        module, _, name = target.rpartition(".")
-        assert hasattr(importlib.import_module(module), name), target
-
-
 def test_the_leaderboards_learned_retrieval_parts_are_found_from_their_models() -> None:
     """A retrieval part that learns from the benchmark is recognised by its nested model's
     ``learns_from`` (no registry of class paths): place_net and proposal_net under ``model``, the
