@@ -148,7 +148,7 @@ def test_speed_command_prints_the_table(tmp_path: Path) -> None:
     )
     r = _run("-m", "lcdicd_zoo", "speed", "speed.rank_method=bogus", cwd=tmp_path)
     assert r.returncode == 2 and "Traceback" not in r.stderr
-    assert r.stderr == "error: speed.rank_method: expected one of 'count', 'sort', got 'bogus'\n"
+    assert r.stderr == "error: speed.rank_method: expected one of 'sort', 'count', got 'bogus'\n"
 
 
 def test_protocol_timing_script_runs(tmp_path: Path) -> None:
