@@ -1,10 +1,12 @@
-"""A small table type written as Markdown, CSV and JSON (summaries, Table A / Table B)."""
+"""A small table type written as Markdown, CSV and JSON (summaries, Table A / Table B), and how a
+run's figures are saved beside its tables."""
 
 from __future__ import annotations
 
 import csv
 import io
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 
@@ -45,3 +47,15 @@ class Table:
         writer.writerow(self.columns)
         writer.writerows(self.rows)
         return buf.getvalue()
+
+
+def save_figure(fig: Any, path: Path) -> Path:
+    """Lay out a Matplotlib figure, write it to ``path`` (its folder made) at the house's 110 dpi, and
+    close it (a run draws many: an open figure keeps its memory)."""
+    import matplotlib.pyplot as plt  # only where a figure is saved: importing tables stays light
+
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

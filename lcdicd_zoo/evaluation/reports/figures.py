@@ -20,6 +20,7 @@ from lcdicd_zoo.data.format_v1 import Benchmark, write_image  # noqa: E402
 from lcdicd_zoo.data.preview import CHANGE_COLOURS, draw_query  # noqa: E402
 from lcdicd_zoo.evaluation.protocol.engine import MethodResult  # noqa: E402
 from lcdicd_zoo.evaluation.reports.tables import criterion_label  # noqa: E402
+from lcdicd_zoo.tables import save_figure  # noqa: E402
 
 
 def plot_accuracy(results: Sequence[MethodResult], path: Path) -> Path:
@@ -42,11 +43,7 @@ def plot_accuracy(results: Sequence[MethodResult], path: Path) -> Path:
         ax.set_xticks(list(first.fractions))
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_lcd_recall(results: Sequence[MethodResult], path: Path) -> Path | None:
@@ -63,11 +60,7 @@ def plot_lcd_recall(results: Sequence[MethodResult], path: Path) -> Path | None:
     ax.set_ylim(0, 100)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def heat(loc: np.ndarray, height: int) -> np.ndarray:
