@@ -13,14 +13,16 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal, get_args
 
 import torch
 
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark, ImageRecord
 
-SETTINGS = ("gt_viewpoint", "simultaneous")
+#: how a query's reference is known: found by the method (LCD) or given (the GT one); ``eval.setting``
+Setting = Literal["simultaneous", "gt_viewpoint"]
+SETTINGS = get_args(Setting)
 
 
 @dataclass

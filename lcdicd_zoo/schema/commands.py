@@ -15,7 +15,10 @@ from typing import Annotated, Any, Literal
 from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
+from lcdicd_zoo.detector import Setting
 from lcdicd_zoo.errors import ConfigError
+from lcdicd_zoo.evaluation.protocol.engine import ProtocolName
+from lcdicd_zoo.evaluation.protocol.topx import Mode
 from lcdicd_zoo.markers import Count, Custom, Dim, Len, Limit, Max, Min, PositiveInt, Rule, Side
 from lcdicd_zoo.retrieval.nbnn import Distance
 from lcdicd_zoo.retrieval.ranks import RankMethod
@@ -72,14 +75,14 @@ class TemporalKeys:
 class EvalProtocol:
     """``eval.*`` in ``conf/eval.yaml`` (README, "Evaluation")."""
 
-    setting: Literal["simultaneous", "gt_viewpoint"]
-    protocol: Literal["offline", "sequential"]
+    setting: Setting
+    protocol: ProtocolName
     db_size: Count | Literal["all"]
     n_hypotheses: Count
     cell_px: Side
     fractions: Annotated[list[Percent], Len(1)]
     thresholds: Annotated[list[Threshold], Len(1)]
-    mode: Literal["coverage", "iou"]
+    mode: Mode
     recall_at: Annotated[list[Count], Len(1)]
     max_queries: Count | None
     pixel_metrics: bool
@@ -346,9 +349,6 @@ class ConvertConfig(Common):
     converter: Component
 
 
-SETTINGS = ("simultaneous", "gt_viewpoint")
-
-
 @dataclass
 class RetrievalTableKeys:
     """``leaderboard.retrieval_table.*``: retrieval options (name -> overrides) and the detector cards."""
@@ -370,7 +370,7 @@ class LeaderboardKeys:
 
     root: Annotated[str, EXISTING_FOLDER]
     cards: Annotated[list[str], Len(1)] | None
-    settings: Annotated[list[Literal[SETTINGS]], Len(1), Custom(_distinct)]
+    settings: Annotated[list[Setting], Len(1), Custom(_distinct)]
     sort_by: Annotated[list[float], Len(2, 2)]
     write_index: bool | None
     write_cards: bool | None

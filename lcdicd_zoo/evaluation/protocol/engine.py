@@ -18,7 +18,7 @@ from collections import defaultdict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 import torch
@@ -27,7 +27,7 @@ from tqdm.auto import tqdm
 from lcdicd_zoo.context import RunContext
 from lcdicd_zoo.data.format_v1 import Benchmark
 from lcdicd_zoo.data.tensors import to_tensor
-from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Prediction, Query
+from lcdicd_zoo.detector import SETTINGS, ChangeDetector, Prediction, Query, Setting
 from lcdicd_zoo.evaluation.inputs import ProtocolInputError, as_loc_map, benchmark_boxes
 from lcdicd_zoo.evaluation.metrics.field_metrics import FieldMetrics, FieldSettings
 from lcdicd_zoo.evaluation.metrics.lcd_metrics import RECALL_KS, LCDResult, lcd_metrics
@@ -42,7 +42,7 @@ from lcdicd_zoo.evaluation.protocol.temporal import (
     TemporalSettings,
     temporal_consistency,
 )
-from lcdicd_zoo.evaluation.protocol.topx import FRACTIONS, THRESHOLDS, TopXAccumulator, TopXResult
+from lcdicd_zoo.evaluation.protocol.topx import FRACTIONS, THRESHOLDS, Mode, TopXAccumulator, TopXResult
 
 log = logging.getLogger(__name__)
 
@@ -51,13 +51,13 @@ log = logging.getLogger(__name__)
 class EvalSettings:
     """The protocol's knobs (``eval.*`` in ``conf/eval.yaml``)."""
 
-    setting: Literal["simultaneous", "gt_viewpoint"] = "simultaneous"
+    setting: Setting = "simultaneous"
     db_size: int | Literal["all"] = 100
     n_hypotheses: int = 10
     cell_px: int = 10
     fractions: Sequence[float] = FRACTIONS
     thresholds: Sequence[float] = THRESHOLDS
-    mode: str = "coverage"
+    mode: Mode = "coverage"
     recall_at: Sequence[int] = RECALL_KS
     max_queries: int | None = None
     pixel_metrics: bool = True
@@ -141,12 +141,11 @@ def sample_query_candidates(
 
 
 #: ``eval.protocol``'s choices (:func:`plan_queries`)
-PROTOCOLS = ("offline", "sequential")
+ProtocolName = Literal["offline", "sequential"]
+PROTOCOLS = get_args(ProtocolName)
 
 
-def plan_queries(
-    bench: Benchmark, settings: EvalSettings, protocol: Literal["offline", "sequential"] = "offline"
-) -> QueryPlan:
+def plan_queries(bench: Benchmark, settings: EvalSettings, protocol: ProtocolName = "offline") -> QueryPlan:
     """``eval.protocol``'s queries and candidates: the queries of :func:`select_queries`, then offline
     each one's sampled candidates (:func:`sample_query_candidates`), or sequential the replay in time
     order (:func:`~.sequential.sequential_plan`: candidates, the map before each query, the queries

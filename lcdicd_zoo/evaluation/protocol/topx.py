@@ -21,7 +21,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any
+from typing import Any, Literal, get_args
 
 import torch
 from torch import Tensor
@@ -46,7 +46,9 @@ from lcdicd_zoo.evaluation.protocol.cells import _check_cell_px, cell_scores
 
 FRACTIONS = (5, 10, 15, 20)
 THRESHOLDS = (0.5, 0.25)
-MODES = ("coverage", "iou")
+#: how a change counts as found (``eval.mode``): coverage of its box by the selected cells, or IoU
+Mode = Literal["coverage", "iou"]
+MODES = get_args(Mode)
 _BATCH_ELEMENTS = 1 << 22  # cells x fractions scored per batch (bounds the integral tables' memory)
 
 
